@@ -21,6 +21,7 @@ core_sources = files(
   'warp/normalised_matrix.cpp',
   'io/transform_log.cpp',
   'synthetic/synthetic_scene.cpp',
+  'util/parallel_for.cpp',
 )
 
 core_inc = include_directories('.')

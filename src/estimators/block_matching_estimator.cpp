@@ -9,6 +9,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "util/parallel_for.hpp"
+
 namespace disstab {
 
 namespace {
@@ -197,7 +199,7 @@ MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey, const 
     const int blocks = int(origins_.size());
     block_state_.assign(std::size_t(blocks), 0);
     block_match_.resize(std::size_t(blocks));
-    cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& range) {
+    parallel_for(cv::Range(0, blocks), [&](const cv::Range& range) {
         thread_local std::vector<int> cache;
         for (int b = range.start; b < range.end; ++b) {
             const cv::Point& o = origins_[b];

@@ -11,6 +11,8 @@
 #include <emmintrin.h>
 #endif
 
+#include "util/cpu_dispatch.hpp"
+
 namespace disstab {
 
 namespace {
@@ -160,7 +162,7 @@ inline float f32_cost(const Search<float>& s, int x, int y, float bound) {
     return total;
 }
 
-__attribute__((target_clones("avx2", "default")))
+DISSTAB_AVX2_CLONES
 float f32_cost_clone(const Search<float>& s, int x, int y, float bound) {
     return f32_cost(s, x, y, bound);
 }
@@ -172,7 +174,7 @@ Search<float>::Cost Search<float>::cost(int x, int y, Cost bound) const {
 // best_only's scan over a float cost map, in one clone: every position but
 // the guess (already costed: *best at *bx, *by), each sum stopped above the
 // best so far; ties to the first in raster order.
-__attribute__((target_clones("avx2", "default")))
+DISSTAB_AVX2_CLONES
 void f32_scan(const Search<float>& s, int cols, int rows, float* best, int* bx, int* by) {
     const int gx = *bx, gy = *by;
     // A pre-filter for eight neighbouring positions at once: their sums

@@ -9,6 +9,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "util/parallel_for.hpp"
+
 namespace disstab {
 
 namespace {
@@ -126,7 +128,7 @@ void PhaseCorrelationEstimator::analyse_tiles(const cv::Mat& grey, const cv::Mat
     spectra.resize(tiles_.size());
     stddevs.resize(tiles_.size());
     // Each tile on its own (in parallel with threads > 1): the same spectra.
-    cv::parallel_for_(cv::Range(0, int(tiles_.size())), [&](const cv::Range& range) {
+    parallel_for(cv::Range(0, int(tiles_.size())), [&](const cv::Range& range) {
         cv::Scalar mean, stddev;
         for (int i = range.start; i < range.end; ++i) {
             cv::meanStdDev(grey(tiles_[i]), mean, stddev);
@@ -213,7 +215,7 @@ PhaseCorrelationEstimator::TileFit PhaseCorrelationEstimator::fit_tiles(
     responses_.clear();
     // The tiles' peaks in parallel (threads), then taken in tile order.
     peaks_.assign(tiles_.size(), Peak{});
-    cv::parallel_for_(cv::Range(0, int(tiles_.size())), [&](const cv::Range& range) {
+    parallel_for(cv::Range(0, int(tiles_.size())), [&](const cv::Range& range) {
         for (int i = range.start; i < range.end; ++i)
             if (prev_.tile_stddev[i] >= min_std && curr_stddev[i] >= min_std)
                 peaks_[i] = correlate(prev_.tiles[i], curr_tiles[i], tile_window_);

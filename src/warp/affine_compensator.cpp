@@ -11,6 +11,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "util/cpu_dispatch.hpp"
+#include "util/parallel_for.hpp"
+
 namespace disstab {
 
 // A plane pixel (u, v) covers full-resolution pixels sx*u .. sx*u + sx - 1,
@@ -72,7 +75,7 @@ Shift shift_of(double tx, double ty) {
 
 // One output row from source rows a (sy) and b (sy + 1), `bytes` bytes
 // starting at source byte offset 0 of a/b, cn bytes per pixel.
-__attribute__((target_clones("avx2", "default")))
+DISSTAB_AVX2_CLONES
 void blend_row(const uchar* a, const uchar* b, uchar* out, int bytes, int cn, int fx, int fy) {
     const unsigned wa = 32 - fx, wb = fx, wc = 32 - fy, wd = fy;
     for (int i = 0; i < bytes; ++i) {
@@ -82,13 +85,13 @@ void blend_row(const uchar* a, const uchar* b, uchar* out, int bytes, int cn, in
     }
 }
 
-__attribute__((target_clones("avx2", "default")))
+DISSTAB_AVX2_CLONES
 void blend_row_x(const uchar* a, uchar* out, int bytes, int cn, int fx) {
     const unsigned wa = 32 - fx, wb = fx;
     for (int i = 0; i < bytes; ++i) out[i] = uchar((32 * (wa * a[i] + wb * a[i + cn]) + 512) >> 10);
 }
 
-__attribute__((target_clones("avx2", "default")))
+DISSTAB_AVX2_CLONES
 void blend_row_y(const uchar* a, const uchar* b, uchar* out, int bytes, int fy) {
     const unsigned wc = 32 - fy, wd = fy;
     for (int i = 0; i < bytes; ++i) out[i] = uchar((32 * (wc * a[i] + wd * b[i]) + 512) >> 10);
@@ -298,7 +301,7 @@ void translate_plane(const cv::Mat& src, cv::Mat& dst, double tx, double ty, int
               src.type() == dst.type() && src.data != dst.data);
     const TranslateBody body(src, dst, shift_of(tx, ty), border_mode, border);
     // Stripes of 32 rows; any split gives the same pixels.
-    cv::parallel_for_(cv::Range(0, dst.rows), body, std::max(1, dst.rows / 32));
+    parallel_for(cv::Range(0, dst.rows), body, std::max(1, dst.rows / 32));
 }
 
 void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, int border_mode,
@@ -314,12 +317,12 @@ void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, in
         bdelta[x] = cvRound(map(1, 0) * x * 1024);
     }
     const AffineC1Body body(src, dst, map, border_mode, border, adelta, bdelta);
-    cv::parallel_for_(cv::Range(0, dst.rows), body, std::max(1, dst.rows / 32));
+    parallel_for(cv::Range(0, dst.rows), body, std::max(1, dst.rows / 32));
 }
 
 namespace {
 
-__attribute__((target_clones("avx2", "default")))
+DISSTAB_AVX2_CLONES
 void column_sums(const uchar* __restrict row, std::uint16_t* __restrict acc, int n, bool first) {
     if (first)
         for (int x = 0; x < n; ++x) acc[x] = row[x];
@@ -361,7 +364,7 @@ bool area_downscale(const cv::Mat& src, cv::Mat& dst, cv::Size size) {
     // cv::resize INTER_AREA for an integer factor other than 2: the k x k
     // sum, times 1.f / k^2 in float, rounded to nearest even (cvRound).
     const float scale = 1.f / float(k * k);
-    cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& rows) {
+    parallel_for(cv::Range(0, size.height), [&](const cv::Range& rows) {
         thread_local std::vector<std::uint16_t> acc;
         acc.resize(std::size_t(src.cols));
         for (int y = rows.start; y < rows.end; ++y) {
