@@ -39,23 +39,10 @@ libasan=$(${CXX:-c++} -print-file-name=libasan.so)
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:fast_unwind_on_malloc=0:halt_on_error=1:detect_stack_use_after_return=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
-# GStreamer scans plugins in a helper (gst-plugin-scanner, not sanitized),
-# which cannot load the sanitized plugin and would blacklist it: scan in
-# the (sanitized) test process instead, into fresh registries.
-# the (sanitized) test process instead. The registries the tests use are
-# built here first, leak detection off: scanning loads every system plugin,
-# whose own load-time leaks (fontconfig, OpenNI2, ...) are not ours.
-export GST_REGISTRY_FORK=no
 export DISSTAB_ASAN_RUNTIME="$libasan"
-plugins_dir=$(pkg-config --variable=pluginsdir gstreamer-1.0)
-for reg in tests/element/registry.bin tests/pipeline/registry.bin examples/examples-registry.bin \
-           tools/tools-registry.bin; do
-  [ -d "$BUILD/$(dirname "$reg")" ] || continue
-  rm -f "$BUILD/$reg"
-  GST_REGISTRY="$PWD/$BUILD/$reg" GST_PLUGIN_PATH_1_0="$PWD/$BUILD/gst" GST_PLUGIN_SYSTEM_PATH_1_0="$plugins_dir" \
-    LD_PRELOAD="$libasan" ASAN_OPTIONS=detect_leaks=0 gst-inspect-1.0 disstab >/dev/null ||
-    { echo "run-sanitizers.sh: the sanitized plugin does not load" >&2; exit 1; }
-done
+# The registries, built with leak detection off (scripts/lib/prebuild-registries.sh).
+. scripts/lib/prebuild-registries.sh
+prebuild_registries "$BUILD" "$libasan" ASAN_OPTIONS=detect_leaks=0
 
 status=0
 meson test -C "$BUILD" --no-rebuild --num-processes "$JOBS" --timeout-multiplier "$TIMEOUT_MULTIPLIER" \
