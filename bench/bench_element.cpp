@@ -67,7 +67,10 @@ int main(int argc, char** argv) {
     const std::string desc = "appsrc name=src format=time ! disstab name=stab method=" + method +
                              " smoother=" + smoother + " " + extra + " ! fakesink sync=false";
     GError* err = nullptr;
-    GstElement* pipeline = gst_parse_launch(desc.c_str(), &err);
+    // Fatal errors: without them a missing element (disstab not on
+    // GST_PLUGIN_PATH) gives a half-linked pipeline, and the blocking
+    // appsrc then waits forever instead of failing.
+    GstElement* pipeline = gst_parse_launch_full(desc.c_str(), nullptr, GST_PARSE_FLAG_FATAL_ERRORS, &err);
     if (!pipeline) {
         std::fprintf(stderr, "pipeline: %s\n", err ? err->message : "?");
         return 1;
