@@ -1237,9 +1237,11 @@ gst_disstab_class_init (GstDisstabClass * klass)
   g_object_class_install_property (gobject_class, PROP_KMEANS_FLOW,
       g_param_spec_enum ("kmeans-flow", "K-means dense flow",
           "method=kmeans: the dense optical flow that is clustered: farneback "
-          "(the paper's) or dis (several times cheaper, as accurate after the "
-          "Lucas-Kanade refinement). A change while playing rebuilds the "
-          "estimator at the next frame and restarts the camera path",
+          "(the paper's), dis (several times cheaper, as accurate after the "
+          "Lucas-Kanade refinement unless an object covers a third of the "
+          "frame) or dis-fine (about 3x cheaper than farneback and as "
+          "accurate). A change while playing rebuilds the estimator at the "
+          "next frame and restarts the camera path",
           GST_TYPE_DISSTAB_FLOW, (gint) defaults.kmeans.flow, flags));
   g_object_class_install_property (gobject_class, PROP_MAX_ANGLE,
       g_param_spec_double ("max-angle", "Maximum rotation",

@@ -25,6 +25,8 @@ static_assert ((int) GST_DISSTAB_FLOW_FARNEBACK ==
     (int) disstab::DenseFlowKind::Farneback, "GstDisstabFlow != DenseFlowKind");
 static_assert ((int) GST_DISSTAB_FLOW_DIS ==
     (int) disstab::DenseFlowKind::DIS, "GstDisstabFlow != DenseFlowKind");
+static_assert ((int) GST_DISSTAB_FLOW_DIS_FINE ==
+    (int) disstab::DenseFlowKind::DISFine, "GstDisstabFlow != DenseFlowKind");
 static_assert ((int) GST_DISSTAB_COMPENSATION_FRAME_TO_FRAME ==
     (int) disstab::CompensationKind::FrameToFrame,
     "GstDisstabCompensation != CompensationKind");
@@ -136,6 +138,9 @@ gst_disstab_flow_get_type (void)
         "farneback"},
     {GST_DISSTAB_FLOW_DIS,
         "DIS optical flow, ultrafast preset: several times cheaper", "dis"},
+    {GST_DISSTAB_FLOW_DIS_FINE,
+        "DIS optical flow down to pyramid level 1: as accurate as Farneback, "
+        "about 3x faster", "dis-fine"},
     {0, NULL, NULL},
   };
   static const GType type = g_enum_register_static ("GstDisstabFlow", values);

@@ -83,7 +83,10 @@ typedef enum
  *   Rahmaniar (2021).
  * @GST_DISSTAB_FLOW_DIS: DIS optical flow (Kroeger et al. 2016, ultrafast
  *   preset): several times cheaper; with the Lucas-Kanade refinement of
- *   the camera cluster it is as accurate (docs/accuracy.md).
+ *   the camera cluster it is as accurate (docs/accuracy.md), except with
+ *   an object over a third of the frame.
+ * @GST_DISSTAB_FLOW_DIS_FINE: DIS down to pyramid level 1: as accurate as
+ *   Farneback, also with a large moving object, about 3x faster.
  *
  * The dense flow behind method=kmeans. Numerically identical to
  * disstab::DenseFlowKind.
@@ -92,6 +95,7 @@ typedef enum
 {
   GST_DISSTAB_FLOW_FARNEBACK = 0,
   GST_DISSTAB_FLOW_DIS = 1,
+  GST_DISSTAB_FLOW_DIS_FINE = 2,
 } GstDisstabFlow;
 
 #define GST_TYPE_DISSTAB_FLOW (gst_disstab_flow_get_type ())

@@ -104,6 +104,10 @@ enum class FlowAggregation : int {
 enum class DenseFlowKind : int {
     Farneback = 0,  ///< cv::calcOpticalFlowFarneback, as in Rahmaniar (2021)
     DIS = 1,        ///< cv::DISOpticalFlow (Kroeger et al. 2016), ultrafast preset: ~15x cheaper
+    /// DIS, ultrafast preset, down to pyramid level 1 instead of 2: about a
+    /// fifth of Farneback's cost and as accurate with a large moving object
+    /// (docs/accuracy.md), where the coarser DIS is not.
+    DISFine = 2,
 };
 
 struct FarnebackOptions {
@@ -136,8 +140,8 @@ struct KMeansFlowOptions {
     int lk_points = 150;
     int lk_window_px = 15;
     int lk_levels = 1;              ///< pyramid levels above the analysis frame (0: none)
-    int dis_preset = 0;             ///< flow=dis: cv::DISOpticalFlow preset (0 ultrafast, 1 fast, 2 medium)
-    int dis_finest_scale = -1;      ///< flow=dis: finest pyramid level of the flow (-1: the preset's)
+    int dis_preset = 0;             ///< flow=dis/dis-fine: cv::DISOpticalFlow preset (0 ultrafast, 1 fast, 2 medium)
+    int dis_finest_scale = -1;      ///< flow=dis/dis-fine: finest pyramid level (-1: the preset's for dis, 1 for dis-fine)
     /// false: every fit is translation only (motion-model=translation).
     bool fit_rotation = true;
     double inlier_threshold_px = 1.0;

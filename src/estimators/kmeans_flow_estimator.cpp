@@ -12,9 +12,11 @@
 namespace disstab {
 
 KMeansFlowEstimator::KMeansFlowEstimator(const KMeansFlowOptions& options) : options_(options) {
-    if (options_.flow == DenseFlowKind::DIS) {
+    if (options_.flow == DenseFlowKind::DIS || options_.flow == DenseFlowKind::DISFine) {
         dis_ = cv::DISOpticalFlow::create(options_.dis_preset);
-        if (options_.dis_finest_scale >= 0) dis_->setFinestScale(options_.dis_finest_scale);
+        int finest = options_.dis_finest_scale;
+        if (finest < 0 && options_.flow == DenseFlowKind::DISFine) finest = 1;
+        if (finest >= 0) dis_->setFinestScale(finest);
     }
 }
 

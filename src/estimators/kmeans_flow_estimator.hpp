@@ -38,7 +38,7 @@ private:
     std::vector<uchar> lk_status_;
     std::vector<float> lk_error_;
     Correspondences lk_tracks_;
-    cv::Ptr<cv::DISOpticalFlow> dis_;  ///< flow=dis only
+    cv::Ptr<cv::DISOpticalFlow> dis_;  ///< flow=dis and dis-fine only
     cv::Mat flow_, texture_;           // reused between frames: no per-frame allocation
     Correspondences samples_;
     cv::Mat compensated_, gap_data_, labels_;

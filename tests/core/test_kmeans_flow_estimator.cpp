@@ -1,3 +1,5 @@
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
@@ -10,12 +12,13 @@
 using namespace disstab;
 using namespace disstab::test;
 
-class KMeansRecoversMotion : public ::testing::TestWithParam<Case> {};
+namespace {
 
-TEST_P(KMeansRecoversMotion, WithinTolerance) {
-    const Case tc = GetParam();
+void expect_recovers_motion(const Case& tc, DenseFlowKind flow) {
+    StabilizerConfig config = estimation_only(MethodKind::KMeans);
+    config.kmeans.flow = flow;
     CaseResult run;
-    ASSERT_NO_FATAL_FAILURE(run_case(tc, estimation_only(MethodKind::KMeans), run));
+    ASSERT_NO_FATAL_FAILURE(run_case(tc, config, run));
     const RigidTransform& truth = run.truth;
     const MotionEstimate& e = run.estimate;
     ASSERT_TRUE(e.ok);
@@ -25,10 +28,24 @@ TEST_P(KMeansRecoversMotion, WithinTolerance) {
     EXPECT_GT(e.confidence, tc.with_object ? 0.5 : 0.8);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Synthetic, KMeansRecoversMotion,
-    ::testing::ValuesIn(concat({translation_cases(), rotation_cases(), {opposite_rotation_case()},
-                                moving_object_cases()})));
+std::vector<Case> kmeans_cases() {
+    return concat({translation_cases(), rotation_cases(), {opposite_rotation_case()}, moving_object_cases()});
+}
+
+}  // namespace
+
+class KMeansRecoversMotion : public ::testing::TestWithParam<Case> {};
+
+TEST_P(KMeansRecoversMotion, WithinTolerance) { expect_recovers_motion(GetParam(), DenseFlowKind::Farneback); }
+
+INSTANTIATE_TEST_SUITE_P(Synthetic, KMeansRecoversMotion, ::testing::ValuesIn(kmeans_cases()));
+
+// flow=dis-fine (DIS down to pyramid level 1) meets the same tolerances.
+class KMeansDisFineRecoversMotion : public ::testing::TestWithParam<Case> {};
+
+TEST_P(KMeansDisFineRecoversMotion, WithinTolerance) { expect_recovers_motion(GetParam(), DenseFlowKind::DISFine); }
+
+INSTANTIATE_TEST_SUITE_P(Synthetic, KMeansDisFineRecoversMotion, ::testing::ValuesIn(kmeans_cases()));
 
 TEST(KMeansFlow, IdenticalFramesGiveZeroMotion) {
     const cv::Mat f = synth::textured_image({320, 240}, 5);
@@ -58,7 +75,7 @@ TEST(KMeansFlow, NoiseGivesFiniteLowConfidence) {
 // the aligned frames are compared, nothing there is trusted.
 TEST(KMeansFlow, UnrelatedNoiseFramesAreNotTrusted) {
     const double trusted = StabilizerConfig{}.min_confidence;
-    for (const DenseFlowKind flow : {DenseFlowKind::Farneback, DenseFlowKind::DIS}) {
+    for (const DenseFlowKind flow : {DenseFlowKind::Farneback, DenseFlowKind::DIS, DenseFlowKind::DISFine}) {
         KMeansFlowOptions o;
         o.flow = flow;
         KMeansFlowEstimator est(o);
@@ -128,4 +145,29 @@ TEST(KMeansFlow, AtLeastAsAccurateAsTheMedianWithMovingObjects) {
         EXPECT_LT(kmeans, 0.1);
         EXPECT_GT(lsq, kmeans);  // the moving objects do bias a plain fit
     }
+}
+
+namespace {
+
+double large_object_error(DenseFlowKind flow) {
+    StabilizerConfig config = estimation_only(MethodKind::KMeans);
+    config.kmeans.flow = flow;
+    // 35% of the 480x360 frame, 3 px/frame against the camera's shake.
+    return shaky_sequence_error(config, {{cv::Rect2d(110, 75, 270, 225), cv::Point2d(3, -1), 8}}, false)
+        .rms_px;
+}
+
+}  // namespace
+
+// Why flow=dis-fine exists: with an object over a third of the frame the
+// coarser DIS (finest level 2) mixes the object into the background, while
+// DIS down to level 1 is at least as accurate as Farneback (when written:
+// dis-fine 0.73, Farneback 1.79, dis 2.43 px RMS on this hard sequence).
+TEST(KMeansFlow, DisFineAsAccurateAsFarnebackWithALargeObject) {
+    const double farneback = large_object_error(DenseFlowKind::Farneback);
+    const double dis_fine = large_object_error(DenseFlowKind::DISFine);
+    const double dis = large_object_error(DenseFlowKind::DIS);
+    std::printf("35%% object, RMS px: farneback %.3f, dis-fine %.3f, dis %.3f\n", farneback, dis_fine, dis);
+    EXPECT_LE(dis_fine, farneback + 0.05);
+    EXPECT_LT(dis_fine, dis);
 }

@@ -274,13 +274,16 @@ GST_START_TEST(test_shaky_sequence_is_stabilized) {
 GST_END_TEST;
 
 // ---------------------------------------------------------------------------
-// 4. Motion messages: all fields, timestamps, and the estimate vs the truth.
+// 4. Motion messages: all fields, timestamps, and the estimate vs the truth,
+// for each dense flow of method=kmeans (the default method).
+
+const char* const kKMeansFlows[] = {"farneback", "dis", "dis-fine"};
 
 GST_START_TEST(test_motion_messages) {
     const int n = 30;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 640, 480);
     const Shaky seq = shaky({640, 480}, n, false);
-    Stream run(info, {{"post-messages", "true"}});
+    Stream run(info, {{"post-messages", "true"}, {"kmeans-flow", kKMeansFlows[__i__]}});
     run.push_all(seq.images);
     std::vector<GstBuffer*> out = run.finish();
     fail_unless_equals_int(out.size(), n);
@@ -318,8 +321,8 @@ GST_START_TEST(test_motion_messages) {
         GST_DEBUG("frame %d: estimate (%.3f, %.3f, %.3f deg) truth (%.3f, %.3f, %.3f deg) conf %.2f", i, m.dx, m.dy,
                   m.dtheta, truth.dx_px, truth.dy_px, disstab::deg_from_rad(truth.angle_rad), m.confidence);
     }
-    printf("test_motion_messages: %d/%d frames within 0.25 px / 0.1 deg (worst %.3f px, %.3f deg)\n", good, n - 1,
-           worst_t, worst_a);
+    printf("test_motion_messages kmeans-flow=%s: %d/%d frames within 0.25 px / 0.1 deg (worst %.3f px, %.3f deg)\n",
+           kKMeansFlows[__i__], good, n - 1, worst_t, worst_a);
     fail_unless(good >= int(0.9 * (n - 1)), "only %d of %d motions within 0.25 px / 0.1 deg (worst %.3f px, %.3f deg)",
                 good, n - 1, worst_t, worst_a);
     unref_all(out);
@@ -1203,7 +1206,7 @@ static Suite* disstab_suite(void) {
 
     suite_add_tcase(s, stabilize);
     tcase_add_test(stabilize, test_shaky_sequence_is_stabilized);
-    tcase_add_test(stabilize, test_motion_messages);
+    tcase_add_loop_test(stabilize, test_motion_messages, 0, G_N_ELEMENTS(kKMeansFlows));
     tcase_add_test(stabilize, test_smoother_none_reports_only);
     tcase_add_test(stabilize, test_correction_limits);
     tcase_add_test(stabilize, test_reference_compensation);

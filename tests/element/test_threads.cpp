@@ -38,6 +38,7 @@ struct Case {
 
 const Case kCases[] = {
     {{{"method", "kmeans"}, {"kmeans-flow", "dis"}}, 320, 240},
+    {{{"method", "kmeans"}, {"kmeans-flow", "dis-fine"}}, 320, 240},
     {{{"method", "kmeans"}, {"kmeans-flow", "farneback"}}, 320, 240},
     {{{"method", "block"}}, 320, 240},
     {{{"method", "phase"}}, 320, 240},
