@@ -1,6 +1,7 @@
 // What the largest-cluster rule of method=kmeans buys: per-frame motion
 // error against ground truth for the product's aggregation and for the
-// baselines, on synthetic shaky sequences with independently moving objects.
+// baselines, on synthetic shaky sequences with independently moving objects;
+// and the product's rule on the two DIS flows.
 //
 //   build/bench/kmeans-ablation [frames]
 #include <cmath>
@@ -22,6 +23,7 @@ struct Variant {
     GapReference reference;
     bool robust;
     bool by_support;
+    DenseFlowKind flow = DenseFlowKind::Farneback;
 };
 
 struct Sequence {
@@ -51,6 +53,7 @@ Errors run(const Sequence& seq, const Variant& v, int frames) {
     config.kmeans.gap_reference = v.reference;
     config.kmeans.robust_fit = v.robust;
     config.kmeans.choose_by_support = v.by_support;
+    config.kmeans.flow = v.flow;
     Stabilizer stab(config);
     Errors e;
     int n = 0, k1 = 0;
@@ -93,6 +96,10 @@ int main(int argc, char** argv) {
          GapReference::PrincipalAxes, true, false},
         {"least squares on all vectors", FlowAggregation::LeastSquaresAll,
          GapReference::PrincipalAxes, false, false},
+        {"kmeans [product], kmeans-flow=dis", FlowAggregation::LargestCluster,
+         GapReference::PrincipalAxes, true, true, DenseFlowKind::DIS},
+        {"kmeans [product], kmeans-flow=dis-fine", FlowAggregation::LargestCluster,
+         GapReference::PrincipalAxes, true, true, DenseFlowKind::DISFine},
     };
     const Sequence sequences[] = {
         {"static scene", {}},

@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
     cv::setNumThreads(1);
     const Method methods[] = {{"kmeans", MethodKind::KMeans},
                               {"kmeans (flow=dis)", MethodKind::KMeans, DenseFlowKind::DIS},
+                              {"kmeans (flow=dis-fine)", MethodKind::KMeans, DenseFlowKind::DISFine},
                               {"block", MethodKind::Block},
                               {"phase", MethodKind::Phase},    {"harris", MethodKind::Harris},
                               {"anisotropy", MethodKind::Anisotropy}};

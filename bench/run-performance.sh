@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The speed table of docs/performance.md (issue 7), in one command:
-#   - element frames per second for every method (and both kmeans flows) at
+#   - element frames per second for every method (and every kmeans flow) at
 #     640x480, 1280x720 and 1920x1080, one core (taskset -c 0, threads=1):
 #     raw I420 frames of a synthetic shaky scene with a moving object pushed
 #     from appsrc, disstab, fakesink sync=false;
@@ -28,6 +28,7 @@ sizes=(640x480 1280x720 1920x1080)
 # label|method|extra properties
 variants=("kmeans|kmeans|"
           "kmeans kmeans-flow=dis|kmeans|kmeans-flow=dis"
+          "kmeans kmeans-flow=dis-fine|kmeans|kmeans-flow=dis-fine"
           "block|block|" "phase|phase|" "harris|harris|" "anisotropy|anisotropy|")
 
 # fps CPUS SIZE METHOD EXTRA -> "cpu_fps wall_fps", each the best of $repeat
@@ -123,7 +124,7 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
     for s in "${sizes[@]}"; do row="$row $(ratio "$(cpu "${F[$label,$s]}")" "$(cpu "${F[deshake,$s]}")")x |"; done
     echo "$row"
   done
-  for label in block "kmeans kmeans-flow=dis" kmeans; do
+  for label in block "kmeans kmeans-flow=dis" "kmeans kmeans-flow=dis-fine" kmeans; do
     row="| cost of \`$label\` / cost of the rigid floor |"
     for s in "${sizes[@]}"; do row="$row $(ratio "$(cpu "${F[floor,$s]}")" "$(cpu "${F[$label,$s]}")")x |"; done
     echo "$row"
