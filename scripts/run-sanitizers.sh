@@ -47,5 +47,5 @@ prebuild_registries "$BUILD" "$libasan" ASAN_OPTIONS=detect_leaks=0
 status=0
 meson test -C "$BUILD" --no-rebuild --num-processes "$JOBS" --timeout-multiplier "$TIMEOUT_MULTIPLIER" \
   --wrapper "$PWD/scripts/asan-wrapper.sh" --print-errorlogs "$@" || status=$?
-echo "run-sanitizers.sh: meson test exit status $status (log: $BUILD/meson-logs/testlog.txt)"
+echo "run-sanitizers.sh: meson test exit status $status (log: $BUILD/meson-logs/testlog-asan-wrapper.sh.txt)"
 exit $status

@@ -76,5 +76,5 @@ prebuild_registries "$BUILD" "$DISSTAB_TSAN_RUNTIME:$DISSTAB_TSAN_ANNOTATIONS" T
 status=0
 meson test -C "$BUILD" --no-rebuild --num-processes "$JOBS" --timeout-multiplier "$TIMEOUT_MULTIPLIER" \
   --wrapper "$PWD/scripts/tsan-wrapper.sh" --print-errorlogs "$@" || status=$?
-echo "run-tsan.sh: meson test exit status $status (log: $BUILD/meson-logs/testlog.txt)"
+echo "run-tsan.sh: meson test exit status $status (log: $BUILD/meson-logs/testlog-tsan-wrapper.sh.txt)"
 exit $status
