@@ -40,12 +40,8 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:fast_unwind_on_malloc=0:halt_
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
 export DISSTAB_ASAN_RUNTIME="$libasan"
-# The registries, built with leak detection off (scripts/lib/prebuild-registries.sh).
-. scripts/lib/prebuild-registries.sh
+# The registries, built with leak detection off (scripts/lib/sanitizer-run.sh).
+. scripts/lib/sanitizer-run.sh
 prebuild_registries "$BUILD" "$libasan" ASAN_OPTIONS=detect_leaks=0
 
-status=0
-meson test -C "$BUILD" --no-rebuild --num-processes "$JOBS" --timeout-multiplier "$TIMEOUT_MULTIPLIER" \
-  --wrapper "$PWD/scripts/asan-wrapper.sh" --print-errorlogs "$@" || status=$?
-echo "run-sanitizers.sh: meson test exit status $status (log: $BUILD/meson-logs/testlog-asan-wrapper.sh.txt)"
-exit $status
+run_wrapped_tests "$BUILD" scripts/asan-wrapper.sh "$@"

@@ -67,14 +67,10 @@ expect 66 stripes-race
 expect 66 raw-stripes-handoff
 
 # 2. The registries the tests use, built first with reports off
-#    (scripts/lib/prebuild-registries.sh): scanning loads every system
+#    (scripts/lib/sanitizer-run.sh): scanning loads every system
 #    plugin (OpenNI2, DirectFB, ...), whose own locking is not ours.
-. scripts/lib/prebuild-registries.sh
+. scripts/lib/sanitizer-run.sh
 prebuild_registries "$BUILD" "$DISSTAB_TSAN_RUNTIME:$DISSTAB_TSAN_ANNOTATIONS" TSAN_OPTIONS=report_bugs=0
 
 # 3. The tests.
-status=0
-meson test -C "$BUILD" --no-rebuild --num-processes "$JOBS" --timeout-multiplier "$TIMEOUT_MULTIPLIER" \
-  --wrapper "$PWD/scripts/tsan-wrapper.sh" --print-errorlogs "$@" || status=$?
-echo "run-tsan.sh: meson test exit status $status (log: $BUILD/meson-logs/testlog-tsan-wrapper.sh.txt)"
-exit $status
+run_wrapped_tests "$BUILD" scripts/tsan-wrapper.sh "$@"

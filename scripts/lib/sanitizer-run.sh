@@ -1,4 +1,5 @@
-# Sourced by scripts/run-sanitizers.sh and scripts/run-tsan.sh.
+# Sourced by scripts/run-sanitizers.sh and scripts/run-tsan.sh: the steps
+# both sanitizer runs share.
 #
 # prebuild_registries BUILD PRELOAD OPTION
 #   Builds the plugin registries the tests use (element, pipeline, examples,
@@ -22,4 +23,18 @@ prebuild_registries() {
       gst-inspect-1.0 disstab >/dev/null ||
       { echo "$0: the instrumented plugin in $build does not load" >&2; return 1; }
   done
+}
+
+# run_wrapped_tests BUILD WRAPPER [meson test arguments]
+#   Runs what BUILD holds (--no-rebuild: a tree edited meanwhile does not
+#   restart the build) with every test command behind WRAPPER, $JOBS
+#   processes, timeouts times $TIMEOUT_MULTIPLIER; prints where meson wrote
+#   the log (meson names it after the wrapper) and returns meson's status.
+run_wrapped_tests() {
+  local build=$1 wrapper=$2 status=0
+  shift 2
+  meson test -C "$build" --no-rebuild --num-processes "$JOBS" --timeout-multiplier "$TIMEOUT_MULTIPLIER" \
+    --wrapper "$PWD/$wrapper" --print-errorlogs "$@" || status=$?
+  echo "$(basename "$0"): meson test exit status $status (log: $build/meson-logs/testlog-$(basename "$wrapper").txt)"
+  return $status
 }
