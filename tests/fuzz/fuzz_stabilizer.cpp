@@ -121,7 +121,7 @@ StabilizerConfig decode_config(FuzzedDataProvider& in) {
     }
     c.reference.min_confidence = in.ConsumeFloatingPointInRange(0.0, 1.0);
     c.reference.max_offset_fraction = in.ConsumeFloatingPointInRange(0.0, 1.0);
-    c.kmeans.flow = static_cast<DenseFlowKind>(in.ConsumeIntegralInRange(0, 1));
+    c.kmeans.flow = static_cast<DenseFlowKind>(in.ConsumeIntegralInRange(0, int(DenseFlowKind::DISFine)));
     c.kmeans.dis_preset = in.ConsumeIntegralInRange(0, 2);
     c.kalman.process_noise = edgy(in, 1e-6, 1.0);
     c.kalman.measurement_noise = edgy(in, 1e-3, 100.0);
