@@ -6,8 +6,10 @@
 #   scripts/soak.sh [BUILD_DIR]            100,000 frames per method at 320x240
 #   FRAMES=20000 SIZE=160x120 scripts/soak.sh build
 #   METHODS="kmeans phase" scripts/soak.sh
+#   METHODS=kmeans PROPS="kmeans-flow=dis-fine" scripts/soak.sh
 #
-# Environment: FRAMES (100000), SIZE (320x240), METHODS (all five),
+# Environment: FRAMES (100000), SIZE (320x240), METHODS (all five), PROPS
+# (more element properties for every method, e.g. kmeans-flow=dis-fine),
 # SAMPLE (frames between RSS samples, FRAMES/100), CHURN (frames between
 # smoother/look-ahead/analysis-scale switches, 5000; 0: none),
 # TOLERANCE_MB (8), OUT (BUILD_DIR/soak).
@@ -45,7 +47,7 @@ status=0
 for m in $METHODS; do
   rc=0
   line=$("$BUILD/tests/pipeline/soak" --frames "$FRAMES" --width "$W" --height "$H" \
-    --element "disstab method=$m" --sample "$SAMPLE" --churn "$CHURN" --tolerance-mb "$TOLERANCE_MB" \
+    --element "disstab method=$m${PROPS:+ $PROPS}" --sample "$SAMPLE" --churn "$CHURN" --tolerance-mb "$TOLERANCE_MB" \
     --csv "$OUT/$m.csv") || rc=$?
   echo "$line" | tee -a "$summary"
   [ "$rc" -eq 0 ] || status=1
