@@ -36,7 +36,7 @@ ninja -C "$BUILD" tests/pipeline/soak gst/libgstdisstab.so >/dev/null
 mkdir -p "$OUT"
 export GST_PLUGIN_PATH_1_0="$PWD/$BUILD/gst"
 export GST_PLUGIN_SYSTEM_PATH_1_0="$(pkg-config --variable=pluginsdir gstreamer-1.0)"
-export GST_REGISTRY="$PWD/$OUT/registry.bin"
+export GST_REGISTRY="$(cd "$OUT" && pwd)/registry.bin"  # OUT may be relative or absolute
 
 summary="$OUT/summary.txt"
 {
