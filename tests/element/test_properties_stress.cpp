@@ -124,7 +124,12 @@ GST_START_TEST(test_hammer_every_playing_property) {
         fail_unless_equals_uint64(out_pts[k], frame_pts(k));
     const auto m = s.motions();
     fail_unless_equals_int(m.size(), n + extra);
-    for (size_t k = before_final + 1; k < m.size(); ++k)
+    // One message per frame, in order: m[k] is frame k. The final settings
+    // are in force from the first frame pushed after them (frame n); the
+    // frames still held then (up to the hammered look-ahead, 5) come out
+    // after them, finished with the settings they were taken in under.
+    fail_unless(before_final <= size_t(n));
+    for (size_t k = size_t(n); k < m.size(); ++k)
         fail_unless(std::abs(m[k].correction_x) <= 1.0 + 1e-9 && std::abs(m[k].correction_y) <= 1.0 + 1e-9,
                     "frame %zu after the final settings: correction (%.2f, %.2f) beyond 1 px", k, m[k].correction_x,
                     m[k].correction_y);
