@@ -5,7 +5,12 @@ decoded), and checks that it printed one motion/confidence line per frame
 up to --frames and then quit by itself, and that the client decoded video.
 
     check_example.py --frames N -- COMMAND...      (COMMAND gets --port 0 --frames N)
+    check_example.py --expect-error REGEX [--expect-error REGEX...] -- COMMAND...
     check_example.py --skip "reason"               exit 77: meson counts it as skipped
+
+With --expect-error the example must fail on the server side: exit with a
+non-zero status by itself (before serving, or once the client asked for the
+stream) and print lines matching every REGEX.
 
 Exit 77 as well when a GStreamer element the pipeline needs is missing."""
 import argparse
@@ -22,6 +27,8 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--frames", type=int, default=20)
 ap.add_argument("--timeout", type=float, default=90)
 ap.add_argument("--skip", help="skip with this reason")
+ap.add_argument("--expect-error", action="append", default=[], metavar="REGEX",
+                help="the example must exit non-zero and print this (repeatable)")
 ap.add_argument("command", nargs="*")
 args = ap.parse_args()
 
@@ -58,7 +65,10 @@ while url is None and time.monotonic() < deadline and server.poll() is None:
         if m:
             url = m.group(1)
     time.sleep(0.05)
-if url is None:
+if url is None and args.expect_error and server.poll() is not None:
+    reader.join(5)
+    status = server.returncode
+elif url is None:
     server.kill()
     reader.join(5)
     print("\n".join(lines))
@@ -66,26 +76,43 @@ if url is None:
     sys.exit(1)
 
 # The client: TCP interleaved (no UDP ports to open), decoded to raw video.
-client = subprocess.Popen([launch, "-v", "rtspsrc", f"location={url}", "protocols=tcp", "latency=0", "!",
-                           "rtph264depay", "!", "h264parse", "!", "avdec_h264", "!", "fakesink", "silent=false"],
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+client = None
+if url is not None:
+    client = subprocess.Popen([launch, "-v", "rtspsrc", f"location={url}", "protocols=tcp", "latency=0", "!",
+                               "rtph264depay", "!", "h264parse", "!", "avdec_h264", "!", "fakesink", "silent=false"],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 client_out = []
-client_reader = threading.Thread(target=lambda: client_out.extend(client.stdout), daemon=True)
-client_reader.start()
-try:
-    status = server.wait(timeout=max(1.0, deadline - time.monotonic()))
-except subprocess.TimeoutExpired:
-    server.kill()
-    status = None
-reader.join(5)
-client.terminate()
-try:
-    client.wait(timeout=10)
-except subprocess.TimeoutExpired:
-    client.kill()
-client_reader.join(5)
+if client is not None:
+    client_reader = threading.Thread(target=lambda: client_out.extend(client.stdout), daemon=True)
+    client_reader.start()
+    try:
+        status = server.wait(timeout=max(1.0, deadline - time.monotonic()))
+    except subprocess.TimeoutExpired:
+        server.kill()
+        status = None
+    reader.join(5)
+    client.terminate()
+    try:
+        client.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        client.kill()
+    client_reader.join(5)
 
 print("\n".join(lines))
+if args.expect_error:
+    missing = [r for r in args.expect_error if not any(re.search(r, l) for l in lines)]
+    print(f"example exit status {status}")
+    if status is None:
+        print("FAIL: the example did not quit by itself after the error")
+        sys.exit(1)
+    if status == 0:
+        print("FAIL: the example exited with 0 after an error")
+        sys.exit(1)
+    if missing:
+        print(f"FAIL: the example printed nothing matching {missing}")
+        sys.exit(1)
+    print("PASS")
+    sys.exit(0)
 frames = [l for l in lines if re.match(r"frame \d+ .*dx=[-+]\d+\.\d+ dy=[-+]\d+\.\d+ .*confidence=\d\.\d\d", l)]
 decoded = sum("chain" in l for l in client_out)
 print(f"{len(frames)} frame lines, client decoded {decoded} buffers, example exit status {status}")

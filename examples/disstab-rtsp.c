@@ -9,6 +9,12 @@
  * Options: --port N (8554; 0: any free port), --mount PATH (/stab),
  * --props "disstab properties", --frames N (quit after N stabilized frames).
  *
+ * Errors are reported here, on the server side, and end it with exit status
+ * 1: a launch line that does not parse (a bad --props value) before serving,
+ * and any ERROR the media's pipeline posts (a missing file, caps that do not
+ * negotiate) with the element that posted it and its debug string. An RTSP
+ * client only ever sees a generic failure.
+ *
  * The media is shared: every client sees the same stabilized stream, and
  * the pipeline runs while at least one client plays it. Build:
  *   cc disstab-rtsp.c $(pkg-config --cflags --libs gstreamer-rtsp-server-1.0) */
@@ -25,6 +31,7 @@ typedef struct
   GMainLoop *loop;
   gint frames;                  /* atomic: messages arrive on the streaming thread */
   gint limit;                   /* 0: run until interrupted */
+  gint failed;                  /* atomic: set when the pipeline posted an ERROR */
   GstRTSPMedia *media;          /* the shared media, once a client asked for it */
 } App;
 
@@ -62,6 +69,28 @@ on_element_message (GstBus * bus, GstMessage * msg, gpointer user_data)
     g_main_loop_quit (app->loop);       /* thread-safe */
 }
 
+/* An ERROR from the media's pipeline: print what failed, where and why, then
+ * quit with a non-zero status. gst-rtsp-server's own bus watch only logs it
+ * at debug level and answers the client with a generic error. */
+static void
+on_error_message (GstBus * bus, GstMessage * msg, gpointer user_data)
+{
+  App *app = user_data;
+  GError *err = NULL;
+  gchar *debug = NULL;
+
+  (void) bus;
+  if (!g_atomic_int_compare_and_exchange (&app->failed, 0, 1))
+    return;                     /* the first error says why; the rest follow from it */
+  gst_message_parse_error (msg, &err, &debug);
+  g_printerr ("disstab-rtsp: ERROR from element %s: %s\n",
+      GST_OBJECT_NAME (GST_MESSAGE_SRC (msg)), err->message);
+  g_printerr ("disstab-rtsp: debug: %s\n", debug ? debug : "(none)");
+  g_clear_error (&err);
+  g_free (debug);
+  g_main_loop_quit (app->loop); /* thread-safe */
+}
+
 /* Each new media pipeline: listen to its bus. */
 static void
 on_media_configure (GstRTSPMediaFactory * factory, GstRTSPMedia * media,
@@ -78,6 +107,8 @@ on_media_configure (GstRTSPMediaFactory * factory, GstRTSPMedia * media,
   gst_bus_enable_sync_message_emission (bus);
   g_signal_connect (bus, "sync-message::element",
       G_CALLBACK (on_element_message), user_data);
+  g_signal_connect (bus, "sync-message::error",
+      G_CALLBACK (on_error_message), user_data);
   gst_object_unref (bus);
   if (pipeline)
     gst_object_unref (pipeline);
@@ -105,11 +136,13 @@ main (int argc, char **argv)
 {
   const char *file = NULL, *mount = "/stab", *props = "", *port = "8554";
   int udp_port = 0;
-  App app = { NULL, 0, 0, NULL };
+  App app = { NULL, 0, 0, 0, NULL };
   GstRTSPServer *server;
   GstRTSPMountPoints *mounts;
   GstRTSPMediaFactory *factory;
   gchar *source, *launch;
+  GstElement *check;
+  GError *error = NULL;
 
   setvbuf (stdout, NULL, _IOLBF, 0);   /* one line per frame, also into a pipe */
   gst_init (&argc, &argv);
@@ -155,6 +188,21 @@ main (int argc, char **argv)
       "config-interval=1 )", source, props);
   g_free (source);
 
+  /* The factory parses the launch line only when a client asks for the
+   * stream, and then tells nobody what was wrong with it: parse it once now
+   * (a missing element, a property or value disstab does not have). */
+  check = gst_parse_launch_full (launch, NULL, GST_PARSE_FLAG_FATAL_ERRORS,
+      &error);
+  if (check == NULL) {
+    g_printerr ("disstab-rtsp: invalid pipeline: %s\n",
+        error ? error->message : "unknown error");
+    g_printerr ("disstab-rtsp: pipeline was: %s\n", launch);
+    g_clear_error (&error);
+    g_free (launch);
+    return 1;
+  }
+  gst_object_unref (check);
+
   app.loop = g_main_loop_new (NULL, FALSE);
   server = gst_rtsp_server_new ();
   gst_rtsp_server_set_service (server, port);
@@ -189,5 +237,5 @@ main (int argc, char **argv)
           app.limit > 0 ? app.limit : G_MAXINT));
   g_object_unref (server);
   g_main_loop_unref (app.loop);
-  return 0;
+  return g_atomic_int_get (&app.failed) ? 1 : 0;
 }

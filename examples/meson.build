@@ -32,6 +32,24 @@ if get_option('tests').allowed() and examples_python.found()
       env : examples_env,
       timeout : 180,
       suite : 'examples')
+    # Failures are reported on the server side, with a non-zero exit: a
+    # property value the element does not have (before serving) and a
+    # missing file (the media's ERROR, once a client asks for the stream).
+    test('example-c-rtsp-errors', examples_python,
+      args : [check_example, '--expect-error', 'invalid pipeline: .*method.*foo', '--',
+              disstab_rtsp, '--file', examples_sample[0], '--props', 'method=foo'],
+      depends : [gstdisstab, examples_sample, disstab_rtsp],
+      env : examples_env,
+      timeout : 60,
+      suite : 'examples')
+    test('example-c-rtsp-missing-file', examples_python,
+      args : [check_example, '--expect-error', 'ERROR from element filesrc',
+              '--expect-error', 'No such file .*no-such-clip.avi', '--',
+              disstab_rtsp, '--file', meson.current_build_dir() / 'no-such-clip.avi'],
+      depends : [gstdisstab, disstab_rtsp],
+      env : examples_env,
+      timeout : 60,
+      suite : 'examples')
   else
     test('example-c-rtsp', examples_python,
       args : [check_example, '--skip', 'gstreamer-rtsp-server-1.0 (libgstrtspserver-1.0-dev) not found'],
@@ -43,14 +61,30 @@ if get_option('tests').allowed() and examples_python.found()
   gi_check = run_command(examples_python, '-c',
     'import gi; gi.require_version("Gst", "1.0"); gi.require_version("GstRtspServer", "1.0")',
     check : false)
+  # It is run as a user runs it, through its #!/usr/bin/python3 line.
+  examples_python_script = files('disstab_rtsp.py')
   if gi_check.returncode() == 0
     test('example-python-rtsp', examples_python,
-      args : [check_example, '--frames', '30', '--',
-              examples_python.full_path(), files('disstab_rtsp.py'),
+      args : [check_example, '--frames', '30', '--', examples_python_script,
               '--source', 'videotestsrc num-buffers=300 horizontal-speed=2 ! video/x-raw,width=320,height=240'],
       depends : [gstdisstab],
       env : examples_env,
       timeout : 180,
+      suite : 'examples')
+    test('example-python-rtsp-errors', examples_python,
+      args : [check_example, '--expect-error', 'invalid pipeline: .*method.*foo', '--',
+              examples_python_script, '--props', 'method=foo'],
+      depends : [gstdisstab],
+      env : examples_env,
+      timeout : 60,
+      suite : 'examples')
+    test('example-python-rtsp-missing-file', examples_python,
+      args : [check_example, '--expect-error', 'ERROR from element filesrc',
+              '--expect-error', 'No such file .*no-such-clip.avi', '--',
+              examples_python_script, '--file', meson.current_build_dir() / 'no-such-clip.avi'],
+      depends : [gstdisstab],
+      env : examples_env,
+      timeout : 60,
       suite : 'examples')
   else
     test('example-python-rtsp', examples_python,
