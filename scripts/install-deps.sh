@@ -17,6 +17,10 @@ PACKAGES=(
   libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-tools
   gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-plugins-ugly
   gstreamer1.0-libav
+  # h264parse/h265parse (disstab-stabilize remuxes without re-encoding)
+  gstreamer1.0-plugins-bad
+  # textoverlay (pango): the "input"/"stabilized" labels of the side by side
+  gstreamer1.0-x
   # core library and tests
   libopencv-dev libeigen3-dev libgtest-dev
   # demo: encoding/inspection and the trajectory plot

@@ -223,10 +223,13 @@ main (int argc, char **argv)
   }
   if (labels) {
     GstElementFactory *overlay = gst_element_factory_find ("textoverlay");
-    if (overlay)
+    if (overlay) {
       gst_object_unref (overlay);
-    else
+    } else {
+      fprintf (stderr, "disstab-demo: warning: textoverlay not found "
+          "(Debian: gstreamer1.0-x), the halves get no labels\n");
       labels = FALSE;
+    }
   }
 
   description = g_strdup_printf (
