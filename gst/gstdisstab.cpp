@@ -60,6 +60,7 @@
 
 #include <deque>
 #include <memory>
+#include <new>
 #include <optional>
 #include <stdexcept>
 #include <utility>
@@ -72,81 +73,19 @@
 #include "io/transform_log.hpp"
 #include "warp/normalised_matrix.hpp"
 #include "gstdisstabenums.h"
+#include "gstdisstabformat.h"
+#include "gstdisstabproperties.h"
 
 GST_DEBUG_CATEGORY_STATIC (gst_disstab_debug);
 #define GST_CAT_DEFAULT gst_disstab_debug
 
-enum
-{
-  PROP_0,
-  PROP_METHOD,
-  PROP_SMOOTHER,
-  PROP_LOOKAHEAD,
-  PROP_ANALYSIS_SCALE,
-  PROP_KALMAN_PROCESS_NOISE,
-  PROP_KALMAN_MEASUREMENT_NOISE,
-  PROP_POST_MESSAGES,
-  PROP_COMPENSATION,
-  PROP_MAX_SHIFT_X,
-  PROP_MAX_SHIFT_Y,
-  PROP_MAX_ANGLE,
-  PROP_KMEANS_FLOW,
-  PROP_BORDER,
-  PROP_ZOOM_PERCENT,
-  PROP_ZOOM_SPEED,
-  PROP_MOTION_MODEL,
-  PROP_ROTATION,
-  PROP_TRIPOD,
-  PROP_TRANSFORM_FILE,
-  PROP_TRANSFORM_INPUT,
-  PROP_TRANSFORM_INPUT_MODE,
-  PROP_THREADS,
-};
-
-#define VIDEO_FORMATS "{ I420, NV12, GRAY8, RGBA, BGRA, RGBx, BGRx }"
-
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE ("sink",
     GST_PAD_SINK, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (VIDEO_FORMATS)));
+    GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (GST_DISSTAB_VIDEO_FORMATS)));
 
 static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE ("src",
     GST_PAD_SRC, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (VIDEO_FORMATS)));
-
-/* Property values, written by the application, read by the streaming
- * thread at frame boundaries. GST_OBJECT_LOCK. */
-struct GstDisstabSettings
-{
-  GstDisstabMethod method;
-  GstDisstabSmoother smoother;
-  guint lookahead;
-  gdouble analysis_scale;
-  gdouble kalman_process_noise;
-  gdouble kalman_measurement_noise;
-  gboolean post_messages;
-  GstDisstabCompensation compensation;
-  gdouble max_shift_x;
-  gdouble max_shift_y;
-  gdouble max_angle;
-  GstDisstabFlow kmeans_flow;
-  GstDisstabBorder border;
-  gdouble zoom_percent;
-  gdouble zoom_speed;
-  GstDisstabMotionModel motion_model;
-  gboolean tripod;
-  gchar *transform_file;        /* NULL/READY only */
-  gchar *transform_input;       /* NULL/READY only */
-  GstDisstabTransformInputMode transform_input_mode;
-  guint threads;                /* 0: all cores */
-  gboolean dirty;
-};
-
-/* How to wrap and warp one plane of the negotiated format. */
-struct PlaneLayout
-{
-  int width = 0, height = 0, cv_type = CV_8UC1;
-  disstab::PlaneFormat format;  /* subsampling and black */
-};
+    GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (GST_DISSTAB_VIDEO_FORMATS)));
 
 /* *INDENT-OFF* */
 /* C++ state, touched by the streaming thread only. */
@@ -156,12 +95,9 @@ struct GstDisstabState
   std::deque<GstBuffer *> held;             /* frames awaiting a result, oldest first */
   std::deque<disstab::FrameResult> ready;   /* results taken before a rebuild */
   disstab::FrameResult current;             /* the frame in transform_frame */
-  std::vector<PlaneLayout> planes;
-  /* gst_disstab_warp's arguments, kept so that a frame allocates nothing:
-   * the plane formats (set with planes) and the plane views (per frame) */
-  std::vector<disstab::PlaneFormat> plane_formats;
+  GstDisstabFormat format;                  /* of the negotiated caps */
+  /* gst_disstab_warp's plane views, kept so that a frame allocates nothing */
   std::vector<cv::Mat> src_planes, dst_planes;
-  disstab::LumaSource luma = disstab::LumaSource::Grey;
   GstVideoInfo info;
   bool have_info = false;
   bool post_messages = false;
@@ -233,37 +169,6 @@ guarded (GstDisstab * self, F && f)
   return false;
 }
 
-/* The one mapping from properties to the core configuration; everything the
- * element does not expose keeps the core's default. */
-static disstab::StabilizerConfig
-settings_to_config (const GstDisstabSettings * s)
-{
-  disstab::StabilizerConfig config;
-
-  config.method = static_cast < disstab::MethodKind > (s->method);
-  config.smoother = static_cast < disstab::SmootherKind > (s->smoother);
-  config.lookahead_frames = static_cast < int >(s->lookahead);
-  config.analysis_scale = s->analysis_scale;
-  config.kalman.process_noise = s->kalman_process_noise;
-  config.kalman.measurement_noise = s->kalman_measurement_noise;
-  config.compensation = static_cast < disstab::CompensationKind > (s->compensation);
-  config.limits.max_shift_x_px = s->max_shift_x;
-  config.limits.max_shift_y_px = s->max_shift_y;
-  config.limits.max_angle_deg = s->max_angle;
-  config.kmeans.flow = static_cast < disstab::DenseFlowKind > (s->kmeans_flow);
-  config.border.kind = static_cast < disstab::BorderKind > (s->border);
-  config.border.zoom_percent = s->zoom_percent;
-  config.border.zoom_speed_percent = s->zoom_speed;
-  config.motion_model = static_cast < disstab::MotionModel > (s->motion_model);
-  config.tripod = s->tripod;
-  config.transform_output = s->transform_file ? s->transform_file : "";
-  config.transform_input = s->transform_input ? s->transform_input : "";
-  config.transform_input_mode =
-      static_cast < disstab::TransformInputMode > (s->transform_input_mode);
-  config.threads = static_cast < int >(s->threads);
-  return config;
-}
-
 static disstab::Logger
 make_logger (GstDisstab * self)
 {
@@ -286,70 +191,6 @@ make_logger (GstDisstab * self)
         break;
     }
   };
-}
-
-/* Plane layouts from the format description, so any 8-bit format with up to
- * four bytes per pixel and plane works without a per-format switch. */
-static std::vector < PlaneLayout > describe_planes (const GstVideoInfo * info)
-{
-  const GstVideoFormatInfo *finfo = info->finfo;
-  const bool rgb = GST_VIDEO_FORMAT_INFO_IS_RGB (finfo);
-  const double luma_black =
-      info->colorimetry.range == GST_VIDEO_COLOR_RANGE_0_255 ? 0.0 : 16.0;
-  std::vector < PlaneLayout > planes (GST_VIDEO_INFO_N_PLANES (info));
-
-  if (GST_VIDEO_FORMAT_INFO_DEPTH (finfo, 0) != 8)
-    throw std::invalid_argument ("only 8-bit formats are supported");
-  for (PlaneLayout & p:planes)
-    p.format.border = cv::Scalar::all (255);    /* padding bytes such as RGBx's x */
-
-  for (guint c = 0; c < GST_VIDEO_INFO_N_COMPONENTS (info); c++) {
-    PlaneLayout & p = planes.at (GST_VIDEO_FORMAT_INFO_PLANE (finfo, c));
-    const int channels = GST_VIDEO_FORMAT_INFO_PSTRIDE (finfo, c);
-    const int offset = GST_VIDEO_FORMAT_INFO_POFFSET (finfo, c);
-
-    if (channels < 1 || channels > 4 || offset >= channels)
-      throw std::invalid_argument ("unsupported pixel layout");
-    p.cv_type = CV_8UC (channels);
-    p.width = GST_VIDEO_INFO_COMP_WIDTH (info, c);
-    p.height = GST_VIDEO_INFO_COMP_HEIGHT (info, c);
-    p.format.geometry.subsample_x = 1 << GST_VIDEO_FORMAT_INFO_W_SUB (finfo, c);
-    p.format.geometry.subsample_y = 1 << GST_VIDEO_FORMAT_INFO_H_SUB (finfo, c);
-    if (c == GST_VIDEO_COMP_A)
-      p.format.border[offset] = 255.0;
-    else if (rgb)
-      p.format.border[offset] = 0.0;
-    else
-      p.format.border[offset] = c == GST_VIDEO_COMP_Y ? luma_black : 128.0;
-  }
-  return planes;
-}
-
-static disstab::LumaSource
-luma_source (const GstVideoInfo * info)
-{
-  const GstVideoFormatInfo *finfo = info->finfo;
-
-  if (!GST_VIDEO_FORMAT_INFO_IS_RGB (finfo))
-    return disstab::LumaSource::Grey;   /* YUV or GRAY: plane 0 is luma */
-  if (GST_VIDEO_FORMAT_INFO_PSTRIDE (finfo, 0) == 4) {
-    if (GST_VIDEO_FORMAT_INFO_POFFSET (finfo, GST_VIDEO_COMP_R) == 0)
-      return disstab::LumaSource::RGBA;
-    if (GST_VIDEO_FORMAT_INFO_POFFSET (finfo, GST_VIDEO_COMP_B) == 0)
-      return disstab::LumaSource::BGRA;
-  }
-  throw std::invalid_argument ("unsupported RGB layout");
-}
-
-/* A cv::Mat over plane @p of a mapped frame, with the frame's own stride. */
-static cv::Mat
-plane_view (const GstDisstabState * state, GstVideoFrame * frame, guint p)
-{
-  const PlaneLayout & l = state->planes.at (p);
-
-  return cv::Mat (l.height, l.width, l.cv_type,
-      GST_VIDEO_FRAME_PLANE_DATA (frame, p),
-      GST_VIDEO_FRAME_PLANE_STRIDE (frame, p));
 }
 
 static void
@@ -406,7 +247,7 @@ gst_disstab_apply_settings (GstDisstab * self)
 
   GST_OBJECT_LOCK (self);
   dirty = self->settings.dirty || !state->stabilizer;
-  config = settings_to_config (&self->settings);
+  config = self->settings.config;
   state->post_messages = self->settings.post_messages;
   self->settings.dirty = FALSE;
   GST_OBJECT_UNLOCK (self);
@@ -587,7 +428,8 @@ gst_disstab_analyse (GstDisstab * self, GstBuffer * buf)
      * frames keep theirs */
     if (gst_disstab_detect_gap (self, buf) || GST_BUFFER_IS_DISCONT (buf))
       state->stabilizer->discontinuity ();
-    state->stabilizer->push (plane_view (state, &frame, 0), state->luma,
+    state->stabilizer->push (gst_disstab_plane_view (state->format, &frame, 0),
+        state->format.luma,
         GST_BUFFER_PTS_IS_VALID (buf) ? (std::int64_t) GST_BUFFER_PTS (buf) :
         -1);
   } catch (...) {
@@ -664,14 +506,16 @@ static void
 gst_disstab_warp (GstDisstabState * state, GstVideoFrame * in,
     GstVideoFrame * out)
 {
-  state->src_planes.resize (state->planes.size ());
-  state->dst_planes.resize (state->planes.size ());
-  for (guint p = 0; p < state->planes.size (); p++) {
-    state->src_planes[p] = plane_view (state, in, p);
-    state->dst_planes[p] = plane_view (state, out, p);
+  const GstDisstabFormat & format = state->format;
+
+  state->src_planes.resize (format.planes.size ());
+  state->dst_planes.resize (format.planes.size ());
+  for (guint p = 0; p < format.planes.size (); p++) {
+    state->src_planes[p] = gst_disstab_plane_view (format, in, p);
+    state->dst_planes[p] = gst_disstab_plane_view (format, out, p);
   }
   state->stabilizer->render (state->current, state->src_planes,
-      state->dst_planes, state->plane_formats);
+      state->dst_planes, format.plane_formats);
 }
 
 static GstFlowReturn
@@ -896,11 +740,7 @@ gst_disstab_set_info (GstVideoFilter * filter, GstCaps *,
     return TRUE;
 
   return guarded (self, [&] {
-    state->planes = describe_planes (in_info);
-    state->plane_formats.clear ();
-    for (const PlaneLayout & p:state->planes)
-      state->plane_formats.push_back (p.format);
-    state->luma = luma_source (in_info);
+    state->format = gst_disstab_format_from_info (in_info);
     gst_disstab_forget (self);
     state->info = *in_info;
     state->have_info = true;
@@ -930,128 +770,20 @@ gst_disstab_stop (GstBaseTransform * trans)
   return TRUE;
 }
 
-template < typename T > static void
-update_if_changed (T * field, T value, gboolean * dirty)
-{
-  if (*field != value) {
-    *field = value;
-    *dirty = TRUE;
-  }
-}
-
 static void
 gst_disstab_set_property (GObject * object, guint prop_id,
     const GValue * value, GParamSpec * pspec)
 {
   GstDisstab *self = GST_DISSTAB (object);
-  GstDisstabSettings *s = &self->settings;
 
   GST_OBJECT_LOCK (self);
-  switch (prop_id) {
-    case PROP_METHOD:
-      update_if_changed (&s->method,
-          (GstDisstabMethod) g_value_get_enum (value), &s->dirty);
-      break;
-    case PROP_SMOOTHER:
-      update_if_changed (&s->smoother,
-          (GstDisstabSmoother) g_value_get_enum (value), &s->dirty);
-      break;
-    case PROP_LOOKAHEAD:
-      update_if_changed (&s->lookahead, g_value_get_uint (value), &s->dirty);
-      break;
-    case PROP_ANALYSIS_SCALE:
-      update_if_changed (&s->analysis_scale, g_value_get_double (value),
-          &s->dirty);
-      break;
-    case PROP_KALMAN_PROCESS_NOISE:
-      update_if_changed (&s->kalman_process_noise, g_value_get_double (value),
-          &s->dirty);
-      break;
-    case PROP_KALMAN_MEASUREMENT_NOISE:
-      update_if_changed (&s->kalman_measurement_noise,
-          g_value_get_double (value), &s->dirty);
-      break;
-    case PROP_POST_MESSAGES:
-      /* read at every frame, no reconfiguration needed */
-      s->post_messages = g_value_get_boolean (value);
-      break;
-    case PROP_COMPENSATION:
-      update_if_changed (&s->compensation,
-          (GstDisstabCompensation) g_value_get_enum (value), &s->dirty);
-      break;
-    case PROP_MAX_SHIFT_X:
-      update_if_changed (&s->max_shift_x, g_value_get_double (value),
-          &s->dirty);
-      break;
-    case PROP_MAX_SHIFT_Y:
-      update_if_changed (&s->max_shift_y, g_value_get_double (value),
-          &s->dirty);
-      break;
-    case PROP_MAX_ANGLE:
-      update_if_changed (&s->max_angle, g_value_get_double (value), &s->dirty);
-      break;
-    case PROP_KMEANS_FLOW:
-      update_if_changed (&s->kmeans_flow,
-          (GstDisstabFlow) g_value_get_enum (value), &s->dirty);
-      break;
-    case PROP_BORDER:
-      update_if_changed (&s->border,
-          (GstDisstabBorder) g_value_get_enum (value), &s->dirty);
-      break;
-    case PROP_ZOOM_PERCENT:
-      update_if_changed (&s->zoom_percent, g_value_get_double (value),
-          &s->dirty);
-      break;
-    case PROP_ZOOM_SPEED:
-      update_if_changed (&s->zoom_speed, g_value_get_double (value),
-          &s->dirty);
-      break;
-    case PROP_MOTION_MODEL:
-      update_if_changed (&s->motion_model,
-          (GstDisstabMotionModel) g_value_get_enum (value), &s->dirty);
-      break;
-    case PROP_ROTATION:
-      /* the alias: false is translation; true leaves rigid and similarity
-       * alone and turns translation into rigid */
-      if (!g_value_get_boolean (value))
-        update_if_changed (&s->motion_model,
-            GST_DISSTAB_MOTION_MODEL_TRANSLATION, &s->dirty);
-      else if (s->motion_model == GST_DISSTAB_MOTION_MODEL_TRANSLATION)
-        update_if_changed (&s->motion_model, GST_DISSTAB_MOTION_MODEL_RIGID,
-            &s->dirty);
-      break;
-    case PROP_TRIPOD:
-      update_if_changed (&s->tripod, g_value_get_boolean (value), &s->dirty);
-      break;
-    case PROP_TRANSFORM_FILE:
-    case PROP_TRANSFORM_INPUT:
-    case PROP_TRANSFORM_INPUT_MODE:
-      /* files are opened when the element starts */
-      if (GST_STATE (self) > GST_STATE_READY) {
-        GST_WARNING_OBJECT (self, "%s can only be set in the NULL or READY "
-            "state; ignored", g_param_spec_get_name (pspec));
-        break;
-      }
-      if (prop_id == PROP_TRANSFORM_INPUT_MODE) {
-        s->transform_input_mode =
-            (GstDisstabTransformInputMode) g_value_get_enum (value);
-      } else {
-        gchar **field = prop_id == PROP_TRANSFORM_FILE ?
-            &s->transform_file : &s->transform_input;
-        const gchar *path = g_value_get_string (value);
-
-        g_free (*field);
-        *field = path && *path ? g_strdup (path) : NULL;
-      }
-      s->dirty = TRUE;
-      break;
-    case PROP_THREADS:
-      update_if_changed (&s->threads, g_value_get_uint (value), &s->dirty);
-      break;
-    default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
-      break;
-  }
+  /* the others (transform files) are taken when the element starts */
+  if (!(pspec->flags & GST_PARAM_MUTABLE_PLAYING)
+      && GST_STATE (self) > GST_STATE_READY)
+    GST_WARNING_OBJECT (self, "%s can only be set in the NULL or READY "
+        "state; ignored", g_param_spec_get_name (pspec));
+  else if (!gst_disstab_settings_set (&self->settings, prop_id, value))
+    G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
   GST_OBJECT_UNLOCK (self);
 }
 
@@ -1060,81 +792,10 @@ gst_disstab_get_property (GObject * object, guint prop_id, GValue * value,
     GParamSpec * pspec)
 {
   GstDisstab *self = GST_DISSTAB (object);
-  const GstDisstabSettings *s = &self->settings;
 
   GST_OBJECT_LOCK (self);
-  switch (prop_id) {
-    case PROP_METHOD:
-      g_value_set_enum (value, s->method);
-      break;
-    case PROP_SMOOTHER:
-      g_value_set_enum (value, s->smoother);
-      break;
-    case PROP_LOOKAHEAD:
-      g_value_set_uint (value, s->lookahead);
-      break;
-    case PROP_ANALYSIS_SCALE:
-      g_value_set_double (value, s->analysis_scale);
-      break;
-    case PROP_KALMAN_PROCESS_NOISE:
-      g_value_set_double (value, s->kalman_process_noise);
-      break;
-    case PROP_KALMAN_MEASUREMENT_NOISE:
-      g_value_set_double (value, s->kalman_measurement_noise);
-      break;
-    case PROP_POST_MESSAGES:
-      g_value_set_boolean (value, s->post_messages);
-      break;
-    case PROP_COMPENSATION:
-      g_value_set_enum (value, s->compensation);
-      break;
-    case PROP_MAX_SHIFT_X:
-      g_value_set_double (value, s->max_shift_x);
-      break;
-    case PROP_MAX_SHIFT_Y:
-      g_value_set_double (value, s->max_shift_y);
-      break;
-    case PROP_MAX_ANGLE:
-      g_value_set_double (value, s->max_angle);
-      break;
-    case PROP_KMEANS_FLOW:
-      g_value_set_enum (value, s->kmeans_flow);
-      break;
-    case PROP_BORDER:
-      g_value_set_enum (value, s->border);
-      break;
-    case PROP_ZOOM_PERCENT:
-      g_value_set_double (value, s->zoom_percent);
-      break;
-    case PROP_ZOOM_SPEED:
-      g_value_set_double (value, s->zoom_speed);
-      break;
-    case PROP_MOTION_MODEL:
-      g_value_set_enum (value, s->motion_model);
-      break;
-    case PROP_ROTATION:
-      g_value_set_boolean (value,
-          s->motion_model != GST_DISSTAB_MOTION_MODEL_TRANSLATION);
-      break;
-    case PROP_TRIPOD:
-      g_value_set_boolean (value, s->tripod);
-      break;
-    case PROP_TRANSFORM_FILE:
-      g_value_set_string (value, s->transform_file);
-      break;
-    case PROP_TRANSFORM_INPUT:
-      g_value_set_string (value, s->transform_input);
-      break;
-    case PROP_TRANSFORM_INPUT_MODE:
-      g_value_set_enum (value, s->transform_input_mode);
-      break;
-    case PROP_THREADS:
-      g_value_set_uint (value, s->threads);
-      break;
-    default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
-      break;
-  }
+  if (!gst_disstab_settings_get (&self->settings, prop_id, value))
+    G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
   GST_OBJECT_UNLOCK (self);
 }
 
@@ -1145,8 +806,7 @@ gst_disstab_finalize (GObject * object)
 
   delete self->state;
   self->state = NULL;
-  g_free (self->settings.transform_file);
-  g_free (self->settings.transform_input);
+  self->settings.~GstDisstabSettings ();
 
   G_OBJECT_CLASS (parent_class)->finalize (object);
 }
@@ -1158,183 +818,11 @@ gst_disstab_class_init (GstDisstabClass * klass)
   GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
   GstBaseTransformClass *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
   GstVideoFilterClass *filter_class = GST_VIDEO_FILTER_CLASS (klass);
-  const disstab::StabilizerConfig defaults;
-  const GParamFlags flags = (GParamFlags) (G_PARAM_READWRITE |
-      G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
-  const GParamFlags tuning = (GParamFlags) (flags | GST_PARAM_CONTROLLABLE);
 
   gobject_class->set_property = gst_disstab_set_property;
   gobject_class->get_property = gst_disstab_get_property;
   gobject_class->finalize = gst_disstab_finalize;
-
-  g_object_class_install_property (gobject_class, PROP_METHOD,
-      g_param_spec_enum ("method", "Method",
-          "How the camera motion between consecutive frames is estimated. "
-          "A change while playing rebuilds the estimator at the next frame "
-          "and restarts the camera path",
-          GST_TYPE_DISSTAB_METHOD, (gint) defaults.method, flags));
-  g_object_class_install_property (gobject_class, PROP_SMOOTHER,
-      g_param_spec_enum ("smoother", "Smoother",
-          "How the intended camera path is derived from the measured one "
-          "(kalman and moving-average look 'lookahead' frames ahead); "
-          "'none' only estimates and reports the motion and passes frames "
-          "unchanged. A change while playing takes effect at the next frame "
-          "and restarts the camera path",
-          GST_TYPE_DISSTAB_SMOOTHER, (gint) defaults.smoother, flags));
-  g_object_class_install_property (gobject_class, PROP_LOOKAHEAD,
-      g_param_spec_uint ("lookahead", "Look-ahead",
-          "Frames held back so the smoother can see ahead, reported as "
-          "latency (lookahead x frame duration). moving-average averages "
-          "2*lookahead+1 frames and uses at least 1 (the 3-frame boxcar) "
-          "even when 0; kalman with 0 is causal, with more a fixed-lag "
-          "(RTS) smoother; none ignores it. A change while playing finishes "
-          "the held frames, then rebuilds the smoother at the next frame and "
-          "restarts the camera path",
-          0, 120, (guint) MAX (defaults.lookahead_frames, 0), flags));
-  g_object_class_install_property (gobject_class, PROP_ANALYSIS_SCALE,
-      g_param_spec_double ("analysis-scale", "Analysis scale",
-          "Scale of the frames the motion is estimated on, relative to the "
-          "input (smaller is faster and coarser). A change while playing "
-          "takes effect at the next frame and restarts the camera path",
-          0.05, 1.0, defaults.analysis_scale, flags));
-  g_object_class_install_property (gobject_class, PROP_KALMAN_PROCESS_NOISE,
-      g_param_spec_double ("kalman-process-noise", "Kalman process noise",
-          "Kalman smoother: variance of the random acceleration of the "
-          "intended camera path, in (px/frame^2)^2; larger values follow the "
-          "measured path more closely. Retunes at the next frame without "
-          "restarting the path",
-          G_MINDOUBLE, 1e6, defaults.kalman.process_noise, tuning));
-  g_object_class_install_property (gobject_class,
-      PROP_KALMAN_MEASUREMENT_NOISE,
-      g_param_spec_double ("kalman-measurement-noise",
-          "Kalman measurement noise",
-          "Kalman smoother: variance of the shake around the intended camera "
-          "path, in px^2; larger values smooth more. Retunes at the next "
-          "frame without restarting the path",
-          G_MINDOUBLE, 1e6, defaults.kalman.measurement_noise, tuning));
-  g_object_class_install_property (gobject_class, PROP_POST_MESSAGES,
-      g_param_spec_boolean ("post-messages", "Post messages",
-          "Post a 'disstab' element message with the estimated motion, the "
-          "camera path and the applied correction for every output frame",
-          FALSE, flags));
-  g_object_class_install_property (gobject_class, PROP_COMPENSATION,
-      g_param_spec_enum ("compensation", "Compensation",
-          "How the camera path is measured: by accumulating the motion "
-          "between consecutive frames, or against a reference frame that is "
-          "replaced when the view leaves it (no drift). A change while "
-          "playing restarts the camera path at the next frame",
-          GST_TYPE_DISSTAB_COMPENSATION, (gint) defaults.compensation, flags));
-  g_object_class_install_property (gobject_class, PROP_MAX_SHIFT_X,
-      g_param_spec_double ("max-shift-x", "Maximum horizontal shift",
-          "Largest horizontal correction applied to a frame, in pixels; "
-          "-1 for no limit. Applies from the next frame",
-          -1.0, 1e5, defaults.limits.max_shift_x_px, tuning));
-  g_object_class_install_property (gobject_class, PROP_MAX_SHIFT_Y,
-      g_param_spec_double ("max-shift-y", "Maximum vertical shift",
-          "Largest vertical correction applied to a frame, in pixels; "
-          "-1 for no limit. Applies from the next frame",
-          -1.0, 1e5, defaults.limits.max_shift_y_px, tuning));
-  g_object_class_install_property (gobject_class, PROP_KMEANS_FLOW,
-      g_param_spec_enum ("kmeans-flow", "K-means dense flow",
-          "method=kmeans: the dense optical flow that is clustered: farneback "
-          "(the paper's), dis (several times cheaper, as accurate after the "
-          "Lucas-Kanade refinement unless an object covers a third of the "
-          "frame) or dis-fine (about 3x cheaper than farneback and as "
-          "accurate). A change while playing rebuilds the estimator at the "
-          "next frame and restarts the camera path",
-          GST_TYPE_DISSTAB_FLOW, (gint) defaults.kmeans.flow, flags));
-  g_object_class_install_property (gobject_class, PROP_MAX_ANGLE,
-      g_param_spec_double ("max-angle", "Maximum rotation",
-          "Largest rotation correction applied to a frame, in degrees; "
-          "-1 for no limit. Applies from the next frame",
-          -1.0, 180.0, defaults.limits.max_angle_deg, tuning));
-
-  g_object_class_install_property (gobject_class, PROP_BORDER,
-      g_param_spec_enum ("border", "Border",
-          "What the output shows where the corrected frame has no source "
-          "pixel: black; the nearest edge pixel (replicate) or the frame "
-          "mirrored about its edge (reflect); a zoom about the centre that "
-          "hides the borders, fixed (crop: zoom-percent, or measured over "
-          "the first second when 0) or following the correction at most "
-          "zoom-speed percent a frame (adaptive-zoom); or the previous "
-          "output frame (fill-previous). Applies from the next frame",
-          GST_TYPE_DISSTAB_BORDER, (gint) defaults.border.kind, flags));
-  g_object_class_install_property (gobject_class, PROP_ZOOM_PERCENT,
-      g_param_spec_double ("zoom-percent", "Zoom percent",
-          "border=crop: the fixed zoom in percent (10 magnifies the "
-          "corrected frame 1.1x about its centre); 0: automatic, from "
-          "max-shift-x/y and max-angle when all three are set, else "
-          "measured over the first 30 frames (95th percentile) and then "
-          "held. border=adaptive-zoom: the largest zoom (0: 50%). Applies "
-          "from the next frame; a change restarts the zoom",
-          0.0, 50.0, defaults.border.zoom_percent, flags));
-  g_object_class_install_property (gobject_class, PROP_ZOOM_SPEED,
-      g_param_spec_double ("zoom-speed", "Zoom speed",
-          "border=adaptive-zoom: the largest change of the zoom per frame, "
-          "in percent (0.25: from 1.0 to 1.0025), so that it never pumps "
-          "visibly. Applies from the next frame",
-          0.01, 5.0, defaults.border.zoom_speed_percent, tuning));
-  g_object_class_install_property (gobject_class, PROP_MOTION_MODEL,
-      g_param_spec_enum ("motion-model", "Motion model",
-          "Which camera motion is estimated and corrected: translation only "
-          "(the method fits its usual model and only the translation of the "
-          "frame centre is kept: the angle is exactly 0 and a roll does not "
-          "leak into the translation), rigid (rotation and translation), or "
-          "similarity (adds the "
-          "zoom where the method fits one: harris; rigid for the others). A "
-          "change while playing rebuilds the estimator at the next frame and "
-          "restarts the camera path",
-          GST_TYPE_DISSTAB_MOTION_MODEL, (gint) defaults.motion_model, flags));
-  g_object_class_install_property (gobject_class, PROP_ROTATION,
-      g_param_spec_boolean ("rotation", "Rotation",
-          "Estimate and correct rotation: false is motion-model=translation; "
-          "true turns translation into rigid and leaves rigid and similarity "
-          "alone. Reads back whether motion-model is other than translation",
-          defaults.motion_model != disstab::MotionModel::Translation, flags));
-  g_object_class_install_property (gobject_class, PROP_TRIPOD,
-      g_param_spec_boolean ("tripod", "Tripod",
-          "Lock the view to a reference frame: no intended motion, every "
-          "frame is corrected back onto the reference (measured against it, "
-          "as compensation=reference does), the smoother is bypassed (no "
-          "latency), and a new reference is taken only when the view is "
-          "lost (20% of the frame or 10 degrees away, or a weak estimate). A "
-          "change while playing restarts the camera path at the next frame",
-          defaults.tripod, flags));
-  const GParamFlags ready = (GParamFlags) (G_PARAM_READWRITE |
-      G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY);
-  g_object_class_install_property (gobject_class, PROP_TRANSFORM_FILE,
-      g_param_spec_string ("transform-file", "Transform file",
-          "Write one CSV line per output frame (timestamp, frame index, "
-          "motion, confidence, smoothed and raw path, applied correction "
-          "and zoom, normalised by the frame size; docs/transform-format.md) "
-          "to this file, truncated when the element starts. NULL/empty: "
-          "none. Set in the NULL or READY state",
-          NULL, ready));
-  g_object_class_install_property (gobject_class, PROP_TRANSFORM_INPUT,
-      g_param_spec_string ("transform-input", "Transform input",
-          "Read a file written by transform-file and apply it instead of "
-          "estimating: the record of each frame is found by timestamp when "
-          "the file has them (within 1 ms), else by frame index, and "
-          "de-normalised to the current frame size (detect at 480p, apply "
-          "at 4K). transform-input-mode says what is taken. Frames without "
-          "a record pass uncorrected. Takes precedence over tripod. Set in "
-          "the NULL or READY state",
-          NULL, ready));
-  g_object_class_install_property (gobject_class, PROP_TRANSFORM_INPUT_MODE,
-      g_param_spec_enum ("transform-input-mode", "Transform input mode",
-          "transform-input: apply the file's corrections as they are "
-          "(correction; the zoom too, unless border is crop or "
-          "adaptive-zoom, which choose their own) or smooth the file's raw "
-          "camera path with this element's smoother (resmooth). Set in the "
-          "NULL or READY state",
-          GST_TYPE_DISSTAB_TRANSFORM_INPUT_MODE,
-          (gint) defaults.transform_input_mode, ready));
-  g_object_class_install_property (gobject_class, PROP_THREADS,
-      g_param_spec_uint ("threads", "Threads",
-          "Threads used for the estimation and the warp of each frame; 0: "
-          "all cores. The output is the same for any value. A change takes "
-          "effect at the next frame",
-          0, 64, (guint) MAX (defaults.threads, 0), flags));
+  gst_disstab_install_properties (gobject_class);
 
   gst_element_class_add_static_pad_template (element_class, &sink_template);
   gst_element_class_add_static_pad_template (element_class, &src_template);
@@ -1357,49 +845,12 @@ gst_disstab_class_init (GstDisstabClass * klass)
   filter_class->transform_frame =
       GST_DEBUG_FUNCPTR (gst_disstab_transform_frame);
   trans_class->transform_meta = GST_DEBUG_FUNCPTR (gst_disstab_transform_meta);
-
-  gst_type_mark_as_plugin_api (GST_TYPE_DISSTAB_METHOD, (GstPluginAPIFlags) 0);
-  gst_type_mark_as_plugin_api (GST_TYPE_DISSTAB_SMOOTHER,
-      (GstPluginAPIFlags) 0);
-  gst_type_mark_as_plugin_api (GST_TYPE_DISSTAB_COMPENSATION,
-      (GstPluginAPIFlags) 0);
-  gst_type_mark_as_plugin_api (GST_TYPE_DISSTAB_FLOW, (GstPluginAPIFlags) 0);
-  gst_type_mark_as_plugin_api (GST_TYPE_DISSTAB_BORDER, (GstPluginAPIFlags) 0);
-  gst_type_mark_as_plugin_api (GST_TYPE_DISSTAB_MOTION_MODEL,
-      (GstPluginAPIFlags) 0);
-  gst_type_mark_as_plugin_api (GST_TYPE_DISSTAB_TRANSFORM_INPUT_MODE,
-      (GstPluginAPIFlags) 0);
 }
 
 static void
 gst_disstab_init (GstDisstab * self)
 {
-  const disstab::StabilizerConfig defaults;
-  GstDisstabSettings *s = &self->settings;
-
-  s->method = (GstDisstabMethod) defaults.method;
-  s->smoother = (GstDisstabSmoother) defaults.smoother;
-  s->lookahead = (guint) MAX (defaults.lookahead_frames, 0);
-  s->analysis_scale = defaults.analysis_scale;
-  s->kalman_process_noise = defaults.kalman.process_noise;
-  s->kalman_measurement_noise = defaults.kalman.measurement_noise;
-  s->post_messages = FALSE;
-  s->compensation = (GstDisstabCompensation) defaults.compensation;
-  s->max_shift_x = defaults.limits.max_shift_x_px;
-  s->max_shift_y = defaults.limits.max_shift_y_px;
-  s->max_angle = defaults.limits.max_angle_deg;
-  s->kmeans_flow = (GstDisstabFlow) defaults.kmeans.flow;
-  s->border = (GstDisstabBorder) defaults.border.kind;
-  s->zoom_percent = defaults.border.zoom_percent;
-  s->zoom_speed = defaults.border.zoom_speed_percent;
-  s->motion_model = (GstDisstabMotionModel) defaults.motion_model;
-  s->tripod = defaults.tripod;
-  s->transform_file = NULL;
-  s->transform_input = NULL;
-  s->transform_input_mode =
-      (GstDisstabTransformInputMode) defaults.transform_input_mode;
-  s->threads = (guint) MAX (defaults.threads, 0);
-  s->dirty = FALSE;
+  new (&self->settings) GstDisstabSettings ();
   self->latency_frames = 0;
   self->fps_n = 0;
   self->fps_d = 1;

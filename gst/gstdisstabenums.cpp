@@ -9,8 +9,8 @@
 
 #include "disstab/config.hpp"
 
-/* The element casts these straight to the core kinds (settings_to_config),
- * so the numbers must never drift apart. */
+/* The property table reads and writes the core kinds as these GEnums' ints
+ * (gstdisstabproperties.cpp), so the numbers must never drift apart. */
 static_assert ((int) GST_DISSTAB_METHOD_KMEANS ==
     (int) disstab::MethodKind::KMeans, "GstDisstabMethod != MethodKind");
 static_assert ((int) GST_DISSTAB_METHOD_BLOCK ==

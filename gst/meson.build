@@ -7,7 +7,8 @@ gst_plugin_args = [
 ]
 
 gstdisstab = library('gstdisstab',
-  ['plugin.cpp', 'gstdisstab.cpp', 'gstdisstabenums.cpp'],
+  ['plugin.cpp', 'gstdisstab.cpp', 'gstdisstabenums.cpp',
+   'gstdisstabformat.cpp', 'gstdisstabproperties.cpp'],
   cpp_args : gst_plugin_args,
   dependencies : [gst_dep, gstbase_dep, gstvideo_dep, disstab_core_dep],
   gnu_symbol_visibility : 'hidden',
