@@ -69,3 +69,20 @@ if get_option('tests').allowed()
       suite : 'tools')
   endif
 endif
+
+# The one-command file stabilizer (README, "Stabilize a file"): installed.
+disstab_stabilize = executable('disstab-stabilize', 'disstab-stabilize.c',
+  dependencies : [gst_dep, gstvideo_dep],
+  install : true)
+
+if get_option('tests').allowed() and system_python.found()
+  # disstab-stabilize end to end (tests/tools/check_stabilize.py): frames
+  # kept, audio bit-exact, progress, no stall with look-ahead, errors.
+  test('stabilize-checks', system_python,
+    args : [meson.project_source_root() / 'tests' / 'tools' / 'check_stabilize.py',
+            disstab_stabilize, tools_sample[0], meson.current_build_dir() / 'stabilize-checks'],
+    depends : [tools_sample],
+    env : tools_env,
+    timeout : 300,
+    suite : 'tools')
+endif
