@@ -830,7 +830,7 @@ gst_disstab_class_init (GstDisstabClass * klass)
       "Filter/Effect/Video",
       "Removes camera shake: estimates the motion between frames, smooths "
       "the camera path and warps every frame onto the smoothed path",
-      "disstab developers <disstab@example.invalid>");
+      "The disstab developers");
 
   trans_class->start = GST_DEBUG_FUNCPTR (gst_disstab_start);
   trans_class->stop = GST_DEBUG_FUNCPTR (gst_disstab_stop);

@@ -10,8 +10,10 @@
  * gives its name, nick, blurb, range, flags and the field it lives in.
  * The type and the default come from that field of the core's
  * disstab::StabilizerConfig (src/disstab/config.hpp), so they cannot drift
- * from the core. Adding a property is adding a row; its details for users
- * go in the table of docs/element.md (a test compares the two). */
+ * from the core. Adding a property is adding a row. The blurb is one
+ * sentence for gst-inspect-1.0; what the property does in detail, and when
+ * a change takes effect, goes in the table of docs/element.md (a test
+ * compares the two). */
 
 #include "gstdisstabproperties.h"
 
@@ -110,151 +112,91 @@ namespace
   /* *INDENT-OFF* */
   const PropertyRow kProperties[] = {
     {"method", "Method",
-      "How the camera motion between consecutive frames is estimated. "
-      "A change while playing rebuilds the estimator at the next frame "
-      "and restarts the camera path",
+      "How the camera motion between consecutive frames is estimated",
       CONFIG (method), gst_disstab_method_get_type, 0, 0, PLAYING, nullptr},
     {"smoother", "Smoother",
       "How the intended camera path is derived from the measured one "
-      "(kalman and moving-average look 'lookahead' frames ahead); "
-      "'none' only estimates and reports the motion and passes frames "
-      "unchanged. A change while playing takes effect at the next frame "
-      "and restarts the camera path",
+      "(none: estimate and report only, frames pass unchanged)",
       CONFIG (smoother), gst_disstab_smoother_get_type, 0, 0, PLAYING, nullptr},
     {"lookahead", "Look-ahead",
-      "Frames held back so the smoother can see ahead, reported as "
-      "latency (lookahead x frame duration). moving-average averages "
-      "2*lookahead+1 frames and uses at least 1 (the 3-frame boxcar) "
-      "even when 0; kalman with 0 is causal, with more a fixed-lag "
-      "(RTS) smoother; none ignores it. A change while playing finishes "
-      "the held frames, then rebuilds the smoother at the next frame and "
-      "restarts the camera path",
+      "Frames held back so that the smoother can see ahead, reported as "
+      "latency",
       CONFIG (lookahead_frames), nullptr, 0, 120, PLAYING, nullptr},
     {"analysis-scale", "Analysis scale",
       "Scale of the frames the motion is estimated on, relative to the "
-      "input (smaller is faster and coarser). A change while playing "
-      "takes effect at the next frame and restarts the camera path",
+      "input (smaller is faster and coarser)",
       CONFIG (analysis_scale), nullptr, 0.05, 1.0, PLAYING, nullptr},
     {"kalman-process-noise", "Kalman process noise",
-      "Kalman smoother: variance of the random acceleration of the "
-      "intended camera path, in (px/frame^2)^2; larger values follow the "
-      "measured path more closely. Retunes at the next frame without "
-      "restarting the path",
-      CONFIG (kalman.process_noise), nullptr, G_MINDOUBLE, 1e6, TUNING,
-      nullptr},
+      "Kalman smoother: variance of the random acceleration of the intended "
+      "camera path, in (px/frame^2)^2 (larger follows the camera closer)",
+      CONFIG (kalman.process_noise), nullptr, 1e-9, 1e6, TUNING, nullptr},
     {"kalman-measurement-noise", "Kalman measurement noise",
       "Kalman smoother: variance of the shake around the intended camera "
-      "path, in px^2; larger values smooth more. Retunes at the next "
-      "frame without restarting the path",
-      CONFIG (kalman.measurement_noise), nullptr, G_MINDOUBLE, 1e6, TUNING,
-      nullptr},
+      "path, in px^2 (larger smooths more)",
+      CONFIG (kalman.measurement_noise), nullptr, 1e-9, 1e6, TUNING, nullptr},
     {"post-messages", "Post messages",
-      "Post a 'disstab' element message with the estimated motion, the "
-      "camera path and the applied correction for every output frame",
+      "Post a 'disstab' element message with the motion, the camera path "
+      "and the correction of every output frame",
       ELEMENT (post_messages), nullptr, 0, 0, PLAYING, nullptr},
     {"compensation", "Compensation",
-      "How the camera path is measured: by accumulating the motion "
-      "between consecutive frames, or against a reference frame that is "
-      "replaced when the view leaves it (no drift). A change while "
-      "playing restarts the camera path at the next frame",
+      "How the camera path is measured: from frame to frame, or against a "
+      "reference frame that is replaced when the view leaves it",
       CONFIG (compensation), gst_disstab_compensation_get_type, 0, 0,
       PLAYING, nullptr},
     {"max-shift-x", "Maximum horizontal shift",
-      "Largest horizontal correction applied to a frame, in pixels; "
-      "-1 for no limit. Applies from the next frame",
+      "Largest horizontal correction of a frame, in pixels (-1: no limit)",
       CONFIG (limits.max_shift_x_px), nullptr, -1.0, 1e5, TUNING, nullptr},
     {"max-shift-y", "Maximum vertical shift",
-      "Largest vertical correction applied to a frame, in pixels; "
-      "-1 for no limit. Applies from the next frame",
+      "Largest vertical correction of a frame, in pixels (-1: no limit)",
       CONFIG (limits.max_shift_y_px), nullptr, -1.0, 1e5, TUNING, nullptr},
     {"kmeans-flow", "K-means dense flow",
-      "method=kmeans: the dense optical flow that is clustered: farneback "
-      "(the paper's), dis (several times cheaper, as accurate after the "
-      "Lucas-Kanade refinement unless an object covers a third of the "
-      "frame) or dis-fine (about 3x cheaper than farneback and as "
-      "accurate). A change while playing rebuilds the estimator at the "
-      "next frame and restarts the camera path",
+      "The dense optical flow that method=kmeans clusters",
       CONFIG (kmeans.flow), gst_disstab_flow_get_type, 0, 0, PLAYING, nullptr},
     {"max-angle", "Maximum rotation",
-      "Largest rotation correction applied to a frame, in degrees; "
-      "-1 for no limit. Applies from the next frame",
+      "Largest rotation correction of a frame, in degrees (-1: no limit)",
       CONFIG (limits.max_angle_deg), nullptr, -1.0, 180.0, TUNING, nullptr},
     {"border", "Border",
-      "What the output shows where the corrected frame has no source "
-      "pixel: black; the nearest edge pixel (replicate) or the frame "
-      "mirrored about its edge (reflect); a zoom about the centre that "
-      "hides the borders, fixed (crop: zoom-percent, or measured over "
-      "the first second when 0) or following the correction at most "
-      "zoom-speed percent a frame (adaptive-zoom); or the previous "
-      "output frame (fill-previous). Applies from the next frame",
+      "What the output shows where the corrected frame has no source pixel",
       CONFIG (border.kind), gst_disstab_border_get_type, 0, 0, PLAYING,
       nullptr},
     {"zoom-percent", "Zoom percent",
-      "border=crop: the fixed zoom in percent (10 magnifies the "
-      "corrected frame 1.1x about its centre); 0: automatic, from "
-      "max-shift-x/y and max-angle when all three are set, else "
-      "measured over the first 30 frames (95th percentile) and then "
-      "held. border=adaptive-zoom: the largest zoom (0: 50%). Applies "
-      "from the next frame; a change restarts the zoom",
+      "border=crop: the zoom in percent, 0 to measure it over the first 30 "
+      "frames; border=adaptive-zoom: the largest zoom (0: 50)",
       CONFIG (border.zoom_percent), nullptr, 0.0, 50.0, PLAYING, nullptr},
     {"zoom-speed", "Zoom speed",
-      "border=adaptive-zoom: the largest change of the zoom per frame, "
-      "in percent (0.25: from 1.0 to 1.0025), so that it never pumps "
-      "visibly. Applies from the next frame",
+      "border=adaptive-zoom: the largest change of the zoom per frame, in "
+      "percent",
       CONFIG (border.zoom_speed_percent), nullptr, 0.01, 5.0, TUNING,
       nullptr},
     {"motion-model", "Motion model",
-      "Which camera motion is estimated and corrected: translation only "
-      "(the method fits its usual model and only the translation of the "
-      "frame centre is kept: the angle is exactly 0 and a roll does not "
-      "leak into the translation), rigid (rotation and translation), or "
-      "similarity (adds the "
-      "zoom where the method fits one: harris; rigid for the others). A "
-      "change while playing rebuilds the estimator at the next frame and "
-      "restarts the camera path",
+      "Which camera motion is estimated and corrected (similarity adds the "
+      "zoom where the method fits one)",
       CONFIG (motion_model), gst_disstab_motion_model_get_type, 0, 0,
       PLAYING, nullptr},
     {"rotation", "Rotation",
-      "Estimate and correct rotation: false is motion-model=translation; "
-      "true turns translation into rigid and leaves rigid and similarity "
-      "alone. Reads back whether motion-model is other than translation",
+      "Alias of motion-model: false is translation, true turns translation "
+      "into rigid",
       nullptr, nullptr, 0, 0, PLAYING, &kRotation},
     {"tripod", "Tripod",
-      "Lock the view to a reference frame: no intended motion, every "
-      "frame is corrected back onto the reference (measured against it, "
-      "as compensation=reference does), the smoother is bypassed (no "
-      "latency), and a new reference is taken only when the view is "
-      "lost (20% of the frame or 10 degrees away, or a weak estimate). A "
-      "change while playing restarts the camera path at the next frame",
+      "Lock the view to a reference frame, taking a new one only when the "
+      "view is lost",
       CONFIG (tripod), nullptr, 0, 0, PLAYING, nullptr},
     {"transform-file", "Transform file",
-      "Write one CSV line per output frame (timestamp, frame index, "
-      "motion, confidence, smoothed and raw path, applied correction "
-      "and zoom, normalised by the frame size; docs/transform-format.md) "
-      "to this file, truncated when the element starts. NULL/empty: "
-      "none. Set in the NULL or READY state",
+      "CSV file to write the motion, camera path and correction of every "
+      "output frame to (set in NULL or READY)",
       CONFIG (transform_output), nullptr, 0, 0, READY, nullptr},
     {"transform-input", "Transform input",
-      "Read a file written by transform-file and apply it instead of "
-      "estimating: the record of each frame is found by timestamp when "
-      "the file has them (within 1 ms), else by frame index, and "
-      "de-normalised to the current frame size (detect at 480p, apply "
-      "at 4K). transform-input-mode says what is taken. Frames without "
-      "a record pass uncorrected. Takes precedence over tripod. Set in "
-      "the NULL or READY state",
+      "Transform file to apply instead of estimating the motion (set in "
+      "NULL or READY)",
       CONFIG (transform_input), nullptr, 0, 0, READY, nullptr},
     {"transform-input-mode", "Transform input mode",
-      "transform-input: apply the file's corrections as they are "
-      "(correction; the zoom too, unless border is crop or "
-      "adaptive-zoom, which choose their own) or smooth the file's raw "
-      "camera path with this element's smoother (resmooth). Set in the "
-      "NULL or READY state",
+      "What transform-input applies: the file's corrections, or its camera "
+      "path smoothed again (set in NULL or READY)",
       CONFIG (transform_input_mode), gst_disstab_transform_input_mode_get_type,
       0, 0, READY, nullptr},
     {"threads", "Threads",
-      "Threads used for the estimation and the warp of each frame; 0: "
-      "all cores. The output is the same for any value. A change takes "
-      "effect at the next frame",
+      "Threads for the estimation and the warp of each frame (0: all cores); "
+      "the output does not depend on it",
       CONFIG (threads), nullptr, 0, 64, PLAYING, nullptr},
   };
   /* *INDENT-ON* */

@@ -2,8 +2,8 @@
 gst_plugin_args = [
   '-DPACKAGE="@0@"'.format(meson.project_name()),
   '-DVERSION="@0@"'.format(meson.project_version()),
-  '-DGST_PACKAGE_NAME="disstab"',
-  '-DGST_PACKAGE_ORIGIN="https://example.invalid/disstab"',
+  '-DGST_PACKAGE_NAME="@0@"'.format(get_option('package-name')),
+  '-DGST_PACKAGE_ORIGIN="@0@"'.format(get_option('package-origin')),
 ]
 
 gstdisstab = library('gstdisstab',

@@ -8,7 +8,9 @@ endif
 # test_properties_documented checks docs/element.md against the element.
 test_disstab = executable('test_disstab', 'test_disstab.cpp',
   cpp_args : ['-DDISSTAB_ELEMENT_DOC="@0@"'.format(
-    meson.project_source_root() / 'docs' / 'element.md')],
+    meson.project_source_root() / 'docs' / 'element.md'),
+    '-DDISSTAB_PACKAGE_NAME="@0@"'.format(get_option('package-name')),
+    '-DDISSTAB_PACKAGE_ORIGIN="@0@"'.format(get_option('package-origin'))],
   dependencies : [gstcheck_dep, gst_dep, gstbase_dep, gstvideo_dep, disstab_core_dep])
 
 element_env = environment()

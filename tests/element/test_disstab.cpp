@@ -1075,6 +1075,40 @@ GST_START_TEST(test_properties_documented) {
 }
 GST_END_TEST;
 
+// What gst-inspect-1.0 shows (issue 15): a one-sentence blurb per property
+// (the details are in docs/element.md), minimums a user can read, and the
+// author and origin the build was configured with.
+GST_START_TEST(test_inspect_text) {
+    GstElement* e = gst_element_factory_make("disstab", nullptr);
+    fail_unless(e != nullptr);
+    guint n = 0;
+    GParamSpec** specs = g_object_class_list_properties(G_OBJECT_GET_CLASS(e), &n);
+    for (guint i = 0; i < n; ++i) {
+        if (specs[i]->owner_type != G_OBJECT_TYPE(e)) continue;  // GstObject's and GstBaseTransform's
+        const char* name = g_param_spec_get_name(specs[i]);
+        const std::string blurb = g_param_spec_get_blurb(specs[i]);
+        fail_unless(!blurb.empty() && blurb.size() <= 150, "%s: blurb of %zu characters", name, blurb.size());
+        fail_unless(blurb.find(". ") == std::string::npos && blurb.back() != '.',
+                    "%s: blurb of more than one sentence: %s", name, blurb.c_str());
+        if (G_IS_PARAM_SPEC_DOUBLE(specs[i])) {
+            const double min = G_PARAM_SPEC_DOUBLE(specs[i])->minimum;
+            fail_unless(min <= 0.0 || min >= 1e-9, "%s: minimum %g", name, min);
+        }
+    }
+    g_free(specs);
+
+    GstElementFactory* factory = gst_element_get_factory(e);
+    const char* author = gst_element_factory_get_metadata(factory, GST_ELEMENT_METADATA_AUTHOR);
+    fail_unless_equals_string(author, "The disstab developers");
+    GstPlugin* plugin = gst_plugin_load_by_name("disstab");
+    fail_unless(plugin != nullptr);
+    fail_unless_equals_string(gst_plugin_get_origin(plugin), DISSTAB_PACKAGE_ORIGIN);
+    fail_unless_equals_string(gst_plugin_get_package(plugin), DISSTAB_PACKAGE_NAME);
+    gst_object_unref(plugin);
+    gst_object_unref(e);
+}
+GST_END_TEST;
+
 static double mean_abs_correction(const std::vector<Motion>& m, int from, int to) {
     double sum = 0;
     for (int i = from; i < to; ++i) sum += m[i].correction_shift();
@@ -1230,6 +1264,7 @@ static Suite* disstab_suite(void) {
     suite_add_tcase(s, props);
     tcase_add_test(props, test_properties);
     tcase_add_test(props, test_properties_documented);
+    tcase_add_test(props, test_inspect_text);
     tcase_add_test(props, test_retune_while_streaming);
     tcase_add_test(props, test_rebuild_while_streaming);
     tcase_add_test(props, test_stress_properties);
