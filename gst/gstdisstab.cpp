@@ -738,6 +738,17 @@ gst_disstab_set_info (GstVideoFilter * filter, GstCaps *,
   /* renegotiating the same caps keeps the trajectory */
   if (state->have_info && gst_video_info_is_equal (&state->info, in_info))
     return TRUE;
+  /* The template takes any interlace-mode so that such caps get here and
+   * the user learns why: warping a frame of two fields as one picture
+   * tears them apart (docs/element.md, Caps). */
+  if (GST_VIDEO_INFO_IS_INTERLACED (in_info)) {
+    GST_ELEMENT_ERROR (self, STREAM, FORMAT,
+        ("Interlaced video cannot be stabilized: deinterlace it first "
+            "(e.g. with deinterlace before disstab)"),
+        ("interlace-mode=%s", gst_video_interlace_mode_to_string
+            (GST_VIDEO_INFO_INTERLACE_MODE (in_info))));
+    return FALSE;
+  }
 
   return guarded (self, [&] {
     state->format = gst_disstab_format_from_info (in_info);

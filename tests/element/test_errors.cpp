@@ -163,6 +163,29 @@ GST_START_TEST(test_renegotiate_to_unsupported) {
 }
 GST_END_TEST;
 
+/// Interlaced input (docs/element.md, Caps): refused with an error that
+/// says why and what to do, from the element; through deinterlace the same
+/// source plays.
+static const char* const kInterlaceModes[] = {"interleaved", "mixed"};
+
+GST_START_TEST(test_interlaced_refused) {
+    const std::string mode = kInterlaceModes[__i__];
+    const std::string src = "videotestsrc num-buffers=5 ! video/x-raw,format=I420,width=64,height=48,"
+                            "framerate=30/1,interlace-mode=" + mode;
+    const Outcome o = run_pipeline(src + " ! disstab name=d ! fakesink");
+    fail_unless(o.error, "interlace-mode=%s: no error", mode.c_str());
+    fail_unless_equals_string(o.source.c_str(), "d");
+    fail_unless(o.domain == GST_STREAM_ERROR && o.code == GST_STREAM_ERROR_FORMAT, "%s", o.message.c_str());
+    fail_unless(o.message.find("Interlaced") != std::string::npos &&
+                    o.message.find("deinterlace") != std::string::npos,
+                "unclear message: '%s'", o.message.c_str());
+    fail_unless(o.debug.find("interlace-mode=" + mode) != std::string::npos, "debug: '%s'", o.debug.c_str());
+
+    const Outcome ok = run_pipeline(src + " ! deinterlace ! disstab ! fakesink");
+    fail_unless(ok.eos && !ok.error, "through deinterlace: %s", ok.message.c_str());
+}
+GST_END_TEST;
+
 // ---------------------------------------------------------------------------
 // 2. Failures inside the core become element errors.
 
@@ -305,6 +328,7 @@ static Suite* errors_suite(void) {
     tcase_add_loop_test(tc, test_unsupported_caps_refused, 0, G_N_ELEMENTS(kUnsupported));
     tcase_add_test(tc, test_unsupported_caps_pipeline_fails);
     tcase_add_test(tc, test_renegotiate_to_unsupported);
+    tcase_add_loop_test(tc, test_interlaced_refused, 0, G_N_ELEMENTS(kInterlaceModes));
     tcase_add_test(tc, test_unreadable_transform_input);
     tcase_add_test(tc, test_malformed_transform_input);
     tcase_add_test(tc, test_write_failure_while_streaming);
