@@ -14,8 +14,12 @@ gstapp_dep = dependency('gstreamer-app-1.0', version : gst_req)
 bench_element = executable('bench-element', 'bench_element.cpp',
   dependencies : [disstab_core_dep, gst_dep, gstapp_dep], implicit_include_directories : false)
 
+# bench/reference/: the Gaussian reference paths (tests/core checks them).
+# Only that folder goes on the include path: bench/ itself holds the script
+# bench/compare, which would shadow <compare>.
 smoother_tradeoff = executable('smoother-tradeoff', 'smoother_tradeoff.cpp',
-  dependencies : [disstab_core_dep], implicit_include_directories : false)
+  include_directories : include_directories('reference'),
+  dependencies : [disstab_metrics_dep, disstab_core_dep], implicit_include_directories : false)
 method_accuracy = executable('method-accuracy', 'method_accuracy.cpp',
   dependencies : [disstab_core_dep], implicit_include_directories : false)
 benchmark('smoother-tradeoff', smoother_tradeoff, timeout : 600)

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Regenerates docs/accuracy.md and its plots: the per-method accuracy table
-# (bench/method_accuracy.cpp), the kmeans ablation (bench/kmeans_ablation.cpp)
-# and the smoother trade-off (bench/smoother_tradeoff.cpp).
+# (bench/method_accuracy.cpp) and the kmeans ablation (bench/kmeans_ablation.cpp);
+# the smoother trade-off is bench/run-tradeoff.sh's (docs/smoothing.md).
 #   bench/run-accuracy.sh [frames]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 frames=${1:-60}
 [ -d build ] || meson setup build
-meson compile -C build bench/method-accuracy bench/kmeans-ablation bench/smoother-tradeoff >/dev/null
+meson compile -C build bench/method-accuracy bench/kmeans-ablation >/dev/null
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 out=docs/accuracy.md
@@ -42,7 +42,8 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
   echo
   echo "## Smoothers: jitter against lag"
   echo
-  build/bench/smoother-tradeoff
+  echo "On the true camera paths of the shake profiles, every planner at every look-ahead:"
+  echo "[smoothing.md](smoothing.md), \"Measured trade-off\" (\`bench/run-tradeoff.sh\`)."
 } > "$out.tmp"
 mv "$out.tmp" "$out"
 echo "wrote $out"

@@ -21,6 +21,7 @@ core_sources = files(
   'warp/normalised_matrix.cpp',
   'io/transform_log.cpp',
   'synthetic/synthetic_scene.cpp',
+  'synthetic/shake_presets.cpp',
   'util/parallel_for.cpp',
 )
 
@@ -43,6 +44,7 @@ metrics_sources = files(
   'metrics/image.cpp',
   'metrics/features.cpp',
   'metrics/truth.cpp',
+  'metrics/plan_score.cpp',
   'metrics/analyser.cpp',
   'metrics/report.cpp',
   'metrics/video.cpp',

@@ -29,6 +29,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "disstab/rigid_transform.hpp"
+#include "synthetic/shake_presets.hpp"
 #include "synthetic/synthetic_scene.hpp"
 
 namespace {
@@ -42,55 +43,11 @@ using disstab::RigidTransform;
 }
 
 // ---------------------------------------------------------------- presets
+// src/synthetic/shake_presets.cpp holds them (the true-path benches use them too).
 
-struct Preset {
-    const char* name;
-    const char* what;
-    synth::ShakeProfile profile;  // seed and fps are set from the options
-    int objects;
-};
-
-synth::ShakeProfile make_profile(double jitter_px, double jitter_deg, double correlation,
-                                 double vib_hz, cv::Point2d vib_px, double vib_deg,
-                                 cv::Point2d pan, int pan_start, double sway_px,
-                                 double sway_period) {
-    synth::ShakeProfile p;
-    p.jitter_px = jitter_px;
-    p.jitter_deg = jitter_deg;
-    p.correlation_frames = correlation;
-    p.vibration_hz = vib_hz;
-    p.vibration_px = vib_px;
-    p.vibration_deg = vib_deg;
-    p.pan_px_per_frame = pan;
-    p.pan_start_frame = pan_start;
-    p.sway_px = sway_px;
-    p.sway_period_frames = sway_period;
-    return p;
-}
-
-const std::vector<Preset>& presets() {
-    // Amplitudes are for 640x480 and scale with the frame width (see
-    // scale_profile()); frequencies are in Hz, correlation and periods in frames.
-    static const std::vector<Preset> all = {
-        {"handheld-walk", "walking with a handheld camera: jitter, step bob, slow pan and sway",
-         make_profile(2.5, 0.35, 3.0, 1.8, {1.0, 3.5}, 0.3, {0.6, 0.0}, 0, 12.0, 150.0), 0},
-        {"uav-vibration", "UAV: fine jitter plus motor vibration, steady diagonal drift",
-         make_profile(0.8, 0.1, 1.0, 8.5, {2.5, 3.0}, 0.4, {1.2, 0.4}, 0, 0.0, 120.0), 0},
-        {"strong-shake", "violent shake: large, fast jitter, slow pan",
-         make_profile(10.0, 1.5, 2.0, 0.0, {0.0, 0.0}, 0.0, {0.5, 0.0}, 0, 0.0, 120.0), 0},
-        {"pan", "mild jitter, fast pan starting at frame 30 (a velocity step: tests lag)",
-         make_profile(2.0, 0.25, 2.0, 0.0, {0.0, 0.0}, 0.0, {3.0, 0.0}, 30, 0.0, 120.0), 0},
-        {"moving-objects", "moderate jitter, slow pan, 3 large objects moving in the scene",
-         make_profile(4.0, 0.5, 2.0, 0.0, {0.0, 0.0}, 0.0, {0.5, 0.0}, 0, 0.0, 120.0), 3},
-    };
-    return all;
-}
-
-const Preset* find_preset(const std::string& name) {
-    for (const auto& p : presets())
-        if (name == p.name) return &p;
-    return nullptr;
-}
+using Preset = synth::ShakePreset;
+const std::vector<Preset>& presets() { return synth::shake_presets(); }
+const Preset* find_preset(const std::string& name) { return synth::find_shake_preset(name); }
 
 void usage(std::FILE* to) {
     std::fprintf(
@@ -598,11 +555,7 @@ int main(int argc, char** argv) {
         // ---- the shake
         const Preset& preset = *find_preset(o.profile);
         synth::ShakeProfile profile = preset.profile;
-        const double s = o.scale ? size.width / 640.0 : 1.0;
-        profile.jitter_px *= s;
-        profile.vibration_px *= s;
-        profile.pan_px_per_frame *= s;
-        profile.sway_px *= s;
+        if (o.scale) synth::scale_to_width(profile, size.width);
         if (o.jitter_px) profile.jitter_px = *o.jitter_px;
         if (o.jitter_deg) profile.jitter_deg = *o.jitter_deg;
         if (o.correlation) profile.correlation_frames = *o.correlation;
@@ -614,7 +567,7 @@ int main(int argc, char** argv) {
         if (o.sway_px) profile.sway_px = *o.sway_px;
         if (o.sway_period) profile.sway_period_frames = *o.sway_period;
         profile.fps = fps;
-        profile.seed = o.seed * 7919 + 7;
+        profile.seed = synth::profile_seed(o.seed);
         if (profile.vibration_hz >= fps / 2 &&
             (profile.vibration_px.x != 0 || profile.vibration_px.y != 0 || profile.vibration_deg != 0))
             std::fprintf(stderr, "disstab-shake: warning: vibration at %g Hz is at or above the "

@@ -31,3 +31,10 @@ foreach name : ['zoom_policy', 'frame_renderer', 'motion_model', 'transform_log'
     dependencies : [disstab_core_dep, gtest_dep])
   test('core-' + name, exe, suite : 'core', timeout : 300)
 endforeach
+
+# Issue 11: the true-path measures and Gaussian references of
+# bench/smoother-tradeoff.
+test_plan_score = executable('test_plan_score', 'test_plan_score.cpp',
+  include_directories : include_directories('../../bench/reference'),
+  dependencies : [disstab_metrics_dep, disstab_core_dep, gtest_dep])
+test('core-plan_score', test_plan_score, suite : 'core', timeout : 60)
