@@ -56,6 +56,7 @@ void Analyser::push(const cv::Mat& output, const cv::Mat& input, const cv::Mat& 
     r.frame = int(records_.size());
     const cv::Mat out_grey = to_grey(output).clone();
     FrameFeatures out_features = matcher_.detect(out_grey);
+    r.black_border = black_border_fraction(out_grey);
     if (!prev_output_grey_.empty()) {
         r.inter = matcher_.motion(prev_output_features_, out_features,
                                   prev_camera_cells_.empty() ? nullptr : &prev_camera_cells_);
@@ -172,6 +173,19 @@ Report Analyser::finish(const std::vector<TruthRow>* truth,
     rep.itf_db = mean_of(psnr_out);
     rep.itf_input_db = mean_of(psnr_in);
     if (rep.itf_db && rep.itf_input_db) rep.itf_gain_db = *rep.itf_db - *rep.itf_input_db;
+
+    if (n > 0) {
+        double sum = 0.0, worst = 0.0;
+        int showing = 0;
+        for (const auto& r : records_) {
+            sum += r.black_border;
+            worst = std::max(worst, r.black_border);
+            showing += r.black_border > kBlackFrameThreshold;
+        }
+        rep.black_border_mean = sum / n;
+        rep.black_border_max = worst;
+        rep.black_border_frames = double(showing) / n;
+    }
 
     // Ground truth.
     if (truth && motion) {

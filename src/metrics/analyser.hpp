@@ -32,6 +32,7 @@ struct FrameRecord {
     Fit inter;                 ///< output t-1 -> output t, FeatureMatcher::motion() (not ok for frame 0)
     double psnr_output_db = std::numeric_limits<double>::quiet_NaN();  ///< PSNR(out t-1, out t)
     double psnr_input_db = std::numeric_limits<double>::quiet_NaN();   ///< PSNR(in t-1, in t)
+    double black_border = 0.0;  ///< black_border_fraction() of the output frame
     bool has_input = false;
     Fit input_to_output;       ///< input t -> output t, in input-frame pixels
     CropDistortion crop;       ///< from input_to_output when ok
@@ -42,6 +43,9 @@ struct FrameRecord {
 /// Where the ground-truth path of the output came from.
 enum class TruthSource { None, Clean, TruthAndMotion, TruthAndInput };
 const char* truth_source_name(TruthSource s);
+
+/// A frame with more black border than this share counts as showing one.
+constexpr double kBlackFrameThreshold = 0.001;
 
 struct Report {
     int frames = 0;                   ///< output frames analysed
@@ -58,6 +62,11 @@ struct Report {
     std::optional<double> distortion_mean, distortion_min;
 
     std::optional<double> itf_db, itf_input_db, itf_gain_db;
+
+    /// Black border in the output (black_border_fraction()): mean and worst
+    /// frame share of the frame, and the share of frames showing any (more
+    /// than kBlackFrameThreshold of the frame).
+    std::optional<double> black_border_mean, black_border_max, black_border_frames;
 
     std::optional<double> residual_jitter_px;
     std::vector<double> residual_jitter_per_frame;   ///< NaN outside the window

@@ -3,10 +3,38 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
 namespace disstab::metrics {
+
+double black_border_fraction(const cv::Mat& grey, int level) {
+    if (grey.empty()) return 0.0;
+    cv::Mat black = grey <= level;
+    cv::morphologyEx(black, black, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+    if (cv::countNonZero(black) == 0) return 0.0;
+    cv::Mat labels;
+    const int n = cv::connectedComponents(black, labels, 8, CV_32S);
+    std::vector<char> touches(std::size_t(n), 0);
+    const int w = labels.cols, h = labels.rows;
+    for (int x = 0; x < w; ++x) {
+        touches[std::size_t(labels.at<int>(0, x))] = 1;
+        touches[std::size_t(labels.at<int>(h - 1, x))] = 1;
+    }
+    for (int y = 0; y < h; ++y) {
+        touches[std::size_t(labels.at<int>(y, 0))] = 1;
+        touches[std::size_t(labels.at<int>(y, w - 1))] = 1;
+    }
+    touches[0] = 0;  // label 0: not black
+    long count = 0;
+    for (int y = 0; y < h; ++y) {
+        const int* row = labels.ptr<int>(y);
+        for (int x = 0; x < w; ++x) count += touches[std::size_t(row[x])];
+    }
+    return double(count) / (double(w) * h);
+}
 
 cv::Mat to_grey(const cv::Mat& frame) {
     if (frame.empty()) return {};

@@ -32,4 +32,14 @@ double psnr_db(const cv::Mat& a, const cv::Mat& b, double centre_fraction = 0.8,
 std::optional<double> itf_db(const std::vector<cv::Mat>& frames, double centre_fraction = 0.8,
                              double cap_db = kPsnrCapDb);
 
+/// Grey levels at or below this count as black (JPEG/MJPG noise lifts a pure
+/// black border to a few levels).
+constexpr int kBlackBorderLevel = 16;
+
+/// Share of the frame (0..1) covered by black border: pixels at or below
+/// `level` that survive an opening by a 3x3 square (isolated dark texture
+/// pixels do not) and are connected to the edge of the frame (a warp border
+/// always is; a dark object inside the picture is not).
+double black_border_fraction(const cv::Mat& grey, int level = kBlackBorderLevel);
+
 }  // namespace disstab::metrics

@@ -124,6 +124,14 @@ std::string to_json(const Report& r, const RunInfo& info) {
     o.add("itf", number(r.itf_db));
     o.add("itf_input", number(r.itf_input_db));
     o.add("itf_gain", number(r.itf_gain_db));
+    if (r.black_border_mean) {
+        Object b(2);
+        b.add("mean", number(r.black_border_mean)).add("max", number(r.black_border_max));
+        b.add("frames", number(r.black_border_frames));
+        o.add("black_border", b.str());
+    } else {
+        o.add("black_border", "null");
+    }
     o.add("residual_jitter_px", number(r.residual_jitter_px));
     o.add("true_residual_jitter_px", number(r.true_residual_jitter_px));
     o.add("follow_error_px", number(r.follow_error_px));
@@ -155,7 +163,7 @@ void write_csv(const Report& r, std::ostream& out) {
     out << "frame,inter_ok,inter_inliers,inter_dx,inter_dy,inter_rot_deg,path_x,path_y,"
            "path_rot_deg,residual_jitter_px,psnr_db,psnr_input_db,io_ok,scale,cropping,"
            "distortion,clean_ok,true_jitter_px,follow_error_px,estimation_error_px,"
-           "estimation_error_deg\n";
+           "estimation_error_deg,black_border\n";
     for (int t = 0; t < r.frames; ++t) {
         const FrameRecord& f = r.per_frame[t];
         std::ostringstream row;
@@ -197,6 +205,7 @@ void write_csv(const Report& r, std::ostream& out) {
                 << cell(at(r.estimation->per_frame_deg, t));
         else
             row << ',';
+        row << ',' << cell(f.black_border);
         out << row.str() << '\n';
     }
 }

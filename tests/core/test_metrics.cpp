@@ -705,3 +705,18 @@ TEST(MetricsVideo, UnreadableInputFailsClearly) {
     EXPECT_THROW(m::analyse_files(job), m::InputError);
     std::filesystem::remove_all(dir);
 }
+
+TEST(MetricsBlackBorder, CountsTheBandAtTheEdgeNotDarkTextureOrObjects) {
+    // Texture 40..200, a 25-px black band on the left (MJPG-noisy: 0..10),
+    // a black square inside the picture and isolated black pixels.
+    cv::Mat grey(480, 640, CV_8UC1);
+    cv::RNG rng(5);
+    rng.fill(grey, cv::RNG::UNIFORM, 40, 200);
+    cv::Mat band = grey(cv::Rect(0, 0, 25, 480));
+    rng.fill(band, cv::RNG::UNIFORM, 0, 10);
+    grey(cv::Rect(300, 200, 40, 40)).setTo(0);
+    for (int i = 0; i < 200; ++i) grey.at<uchar>(rng.uniform(10, 470), rng.uniform(40, 630)) = 0;
+    EXPECT_NEAR(disstab::metrics::black_border_fraction(grey), 25.0 / 640.0, 1e-3);
+    cv::Mat clean(480, 640, CV_8UC1, cv::Scalar(128));
+    EXPECT_DOUBLE_EQ(disstab::metrics::black_border_fraction(clean), 0.0);
+}
