@@ -5,6 +5,7 @@ core_sources = files(
   'stabilizer.cpp',
   'estimators/rigid_fit.cpp',
   'estimators/gap_statistic.cpp',
+  'estimators/kmeans_2d.cpp',
   'estimators/kmeans_flow_estimator.cpp',
   'estimators/block_matching_estimator.cpp',
   'estimators/phase_correlation_estimator.cpp',

@@ -1,5 +1,7 @@
 #include "estimators/gap_statistic.hpp"
 
+#include "estimators/kmeans_2d.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -92,12 +94,11 @@ double within_dispersion(const cv::Mat& data, int k, int attempts, cv::Mat& labe
         }
         return w;
     }
-    cv::Mat centres;
     // compactness is the sum of squared distances to the nearest centre,
     // which is W_k of eq. (2) (D_r / 2 n_r summed over clusters).
-    return cv::kmeans(data, k, labels,
-                      cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 20, 1e-3),
-                      attempts, cv::KMEANS_PP_CENTERS, centres);
+    // kmeans_2d: cv::kmeans(KMEANS_PP_CENTERS, EPS | COUNT 20, 1e-3), bit
+    // for bit, without its per-dimension overhead.
+    return kmeans_2d(data, k, attempts, 20, 1e-3, labels);
 }
 
 GapResult choose_cluster_count(const cv::Mat& data, const GapOptions& options) {

@@ -4,6 +4,7 @@ core_tests = [
   'rigid_transform',
   'compensator',
   'gap_statistic',
+  'kmeans_2d',
   'kmeans_flow_estimator',
   'block_matching_estimator',
   'phase_correlation_estimator',
