@@ -63,14 +63,28 @@ if [ $QUICK = 0 ]; then
   )
 fi
 
+# Every clip is decoded once, single-threaded, to raw I420 (ffmpeg): the same
+# bytes on every run and build, which decodebin's threaded decoders of the
+# real clips do not guarantee.
+raw_of() {
+  local clip=$1 raw=$WORK/$(basename "$1").yuv
+  if [ ! -f "$raw" ]; then
+    ffmpeg -v error -threads 1 -i "$clip" -frames:v "$FRAMES" -pix_fmt yuv420p -f rawvideo "$raw"
+  fi
+  echo "$raw"
+}
+
 for clip in "${clips[@]}"; do
   name=$(basename "$clip")
+  raw=$(raw_of "$clip")
+  IFS=x read -r width height < <(ffprobe -v error -select_streams v:0 \
+    -show_entries stream=width,height -of csv=p=0:s=x "$clip")
   for s in "${settings[@]}"; do
     trf=$WORK/t.trf
     rm -f "$trf" "$WORK/out.yuv"
     # shellcheck disable=SC2086
-    gst-launch-1.0 -q filesrc location="$clip" ! decodebin ! videoconvert ! \
-      video/x-raw,format=I420 ! identity eos-after="$FRAMES" ! \
+    gst-launch-1.0 -q filesrc location="$raw" ! \
+      rawvideoparse width="$width" height="$height" format=i420 framerate=30/1 ! \
       disstab $s transform-file="$trf" ! \
       filesink location="$WORK/out.yuv" >/dev/null 2>"$WORK/err.txt" || {
         echo "$name | $s | FAILED: $(tail -1 "$WORK/err.txt")"; continue; }
