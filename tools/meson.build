@@ -1,5 +1,6 @@
-# Tools for the demo (scripts/demo.sh): the sample clip generator and the
-# demo pipeline runner. Not installed.
+# Tools. Installed (bin): disstab-stabilize and disstab-metrics; the rest
+# are for the demo (scripts/demo.sh: the sample clip generator and the demo
+# pipeline runner), the benchmarks and the tests, and are not installed.
 
 disstab_make_sample = executable('disstab-make-sample', 'disstab-make-sample.cpp',
   dependencies : [disstab_core_dep],
@@ -10,9 +11,10 @@ disstab_demo = executable('disstab-demo', 'disstab-demo.c',
   install : false)
 
 # Stabilization quality metrics of any output video (docs/metrics.md).
+# Installed: a user tool, for the output of any stabilizer.
 disstab_metrics_tool = executable('disstab-metrics', 'disstab-metrics.cpp',
   dependencies : [disstab_metrics_dep],
-  install : false)
+  install : true)
 
 # Peer comparison (bench/compare): a shake generator with ground truth and
 # OpenCV's one-pass videostab as a peer. Not installed.
