@@ -9,12 +9,13 @@
  *      videoconvert ! disstab smoother=none transform-file=TMP ! fakesink
  *      (the other streams go to fakesinks);
  *   2. apply:   filesrc ! parsebin, the video ! decodebin ! videoconvert !
- *      disstab transform-input=TMP transform-input-mode=resmooth !
- *      videoconvert ! x264enc/x265enc ! parser ! mux, every other stream
- *      (audio, subtitles) parsed, not decoded ! queue ! the same mux !
- *      filesink. The element plans the second pass over the whole recorded
- *      camera path, so the output follows what the camera meant to do over
- *      the whole clip, not only what it saw so far.
+ *      disstab transform-input=TMP transform-input-mode=resmooth
+ *      smoother=planner ! videoconvert ! x264enc/x265enc ! parser ! mux,
+ *      every other stream (audio, subtitles) parsed, not decoded ! queue !
+ *      the same mux ! filesink. The planner plans the second pass over the
+ *      whole recorded camera path, so the output follows what the camera
+ *      meant to do over the whole clip, not only what it saw so far (a
+ *      disstab without smoother=planner gets lookahead=30 instead).
  *
  * --live runs pass 2 alone, estimating as it goes (the element's causal or
  * look-ahead path, as in a live pipeline).
@@ -103,7 +104,8 @@ usage (FILE * to)
       "  --method NAME       motion estimator: kmeans, block, phase, harris,\n"
       "                      anisotropy (disstab's method property)\n"
       "  --crop PERCENT      the most of the frame's width and height the\n"
-      "                      border may crop away (default: the element's)\n"
+      "                      correction may crop away, 0 to 50 (disstab's\n"
+      "                      crop-budget; default: the element's)\n"
       "  --lookahead N       frames the smoother sees ahead (--live; in two\n"
       "                      passes, the second pass's window)\n"
       "  --props \"P=V ...\"   any disstab property (gst-inspect-1.0 disstab);\n"
@@ -209,6 +211,16 @@ has_property (GstElement * element, const gchar * name)
       name) != NULL;
 }
 
+static gboolean
+enum_has_nick (GstElement * element, const gchar * property, const gchar * nick)
+{
+  GParamSpec *pspec = g_object_class_find_property (G_OBJECT_GET_CLASS
+      (element), property);
+  return pspec && G_IS_PARAM_SPEC_ENUM (pspec) &&
+      g_enum_get_value_by_nick (G_PARAM_SPEC_ENUM (pspec)->enum_class,
+      nick) != NULL;
+}
+
 /* The element of one pass: the tool's defaults, the options, --props, then
  * what the pass itself needs (which nothing overrides). */
 static void
@@ -216,13 +228,22 @@ configure_disstab (GstElement * stab, const Pass * pass)
 {
   const Options *opt = pass->opt;
 
+  if (pass->kind == PASS_APPLY) {
+    /* The second pass plans over the whole recorded path: smoother=planner
+     * with transform-input-mode=resmooth. A disstab without the planner
+     * gets a long fixed-lag window instead (the file knows the future). */
+    if (enum_has_nick (stab, "smoother", "planner"))
+      gst_util_set_object_arg (G_OBJECT (stab), "smoother", "planner");
+    else
+      g_object_set (stab, "lookahead", 30, NULL);
+  }
   if (opt->method)
     gst_util_set_object_arg (G_OBJECT (stab), "method", opt->method);
   if (opt->lookahead >= 0 && pass->kind != PASS_ANALYSE)
     g_object_set (stab, "lookahead", opt->lookahead, NULL);
   if (opt->crop_percent >= 0 && pass->kind != PASS_ANALYSE) {
     if (has_property (stab, "crop-budget")) {
-      g_object_set (stab, "crop-budget", opt->crop_percent, NULL);
+      g_object_set (stab, "crop-budget", opt->crop_percent / 100.0, NULL);
     } else {
       /* A zoom z about the centre keeps 1/z of each dimension. */
       gdouble keep = 1.0 - opt->crop_percent / 100.0;
@@ -825,7 +846,7 @@ main (int argc, char **argv)
         return 2;
       }
     } else if (v && !strcmp (a, "--crop")) {
-      if (!parse_number (a, argv[++i], 0, 90, &opt.crop_percent))
+      if (!parse_number (a, argv[++i], 0, 50, &opt.crop_percent))
         return 2;
     } else if (v && !strcmp (a, "--lookahead")) {
       if (!parse_number (a, argv[++i], 0, 10000, &n))

@@ -8,6 +8,7 @@ generated clips with an audio track:
 - --live --lookahead 30, Matroska (H.264 + Opus) in and out: the same, and
   no stall (the audio queue must hold what x264's and disstab's look-ahead
   keep back);
+- --crop 8 --method block: the same;
 - --preview: twice as wide, the audio still bit-exact;
 - failures: a missing file, a text file, an audio-only file, an unwritable
   OUT, an unknown container, a bad --props value: non-zero exit and a
@@ -112,6 +113,10 @@ check("pass 2/2 stabilize: 100%" in err, "two-pass mp4: progress reaches 100%")
 err = stabilize_and_compare("live mkv lookahead 30", mkv, os.path.join(work, "out.mkv"),
                             "--live", "--lookahead", "30", "--no-progress")
 check("%" not in err, "--no-progress prints no progress")
+
+stabilize_and_compare("crop 8 block", mp4, os.path.join(work, "crop.mp4"), "--crop", "8", "--method", "block", "-q")
+status, err = run("--crop", "60", mp4, os.path.join(work, "x.mp4"), timeout=60)
+check(status == 2 and "--crop needs a number from 0 to 50" in err, f"--crop 60: exit status 2 and says why ({err.strip()!r})")
 
 stabilize_and_compare("preview", mp4, os.path.join(work, "preview.mp4"), "--preview", "-q")
 
