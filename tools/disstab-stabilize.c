@@ -388,7 +388,13 @@ static GstElement *
 make_video_bin (Pass * pass, const GstVideoInfo * vinfo)
 {
   const Options *opt = pass->opt;
-  GString *d = g_string_new ("videoconvert name=in ! ");
+  /* disstab refuses interlaced caps (it would warp two fields as one
+   * picture): deinterlace first. Progressive video (which is what most
+   * decoders announce at first, even for an interlaced stream) passes
+   * through it untouched, in any format. One frame out per frame in
+   * (fields=top), like ffmpeg's yadif by default: the frame count and
+   * rate stay those of IN. */
+  GString *d = g_string_new ("deinterlace name=in fields=top ! videoconvert ! ");
   gboolean deep = GST_VIDEO_INFO_COMP_DEPTH (vinfo, 0) > 8;
   gboolean labels = gst_element_factory_find ("textoverlay") != NULL;
   const gchar *overlay = "textoverlay valignment=top halignment=left "

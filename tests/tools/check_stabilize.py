@@ -9,6 +9,7 @@ generated clips with an audio track:
   no stall (the audio queue must hold what x264's and disstab's look-ahead
   keep back);
 - --crop 8 --method block: the same;
+- interlaced H.264: deinterlaced, one frame out per frame in;
 - --preview: twice as wide, the audio still bit-exact;
 - failures: a missing file, a text file, an audio-only file, an unwritable
   OUT, an unknown container, a bad --props value: non-zero exit and a
@@ -117,6 +118,19 @@ check("%" not in err, "--no-progress prints no progress")
 stabilize_and_compare("crop 8 block", mp4, os.path.join(work, "crop.mp4"), "--crop", "8", "--method", "block", "-q")
 status, err = run("--crop", "60", mp4, os.path.join(work, "x.mp4"), timeout=60)
 check(status == 2 and "--crop needs a number from 0 to 50" in err, f"--crop 60: exit status 2 and says why ({err.strip()!r})")
+
+# Interlaced H.264 (8-bit 4:2:0, what broadcast and DV cameras give):
+# deinterlaced, one progressive frame per frame.
+interlaced = os.path.join(work, "interlaced.mkv")
+subprocess.run(["gst-launch-1.0", "-q", "videotestsrc", "num-buffers=30", "pattern=ball", "!",
+                "video/x-raw,format=I420,width=320,height=240,framerate=30/1,interlace-mode=interleaved,"
+                "field-order=top-field-first", "!", "x264enc", "interlaced=true", "speed-preset=ultrafast", "!",
+                "h264parse", "!", "matroskamux", "!", "filesink", f"location={interlaced}"], check=True, timeout=60)
+status, err = run("-q", interlaced, os.path.join(work, "deinterlaced.mkv"))
+check(status == 0, f"interlaced: exit status 0 (got {status}: {err.strip()!r})")
+if status == 0:
+    _, frames = video_frames(os.path.join(work, "deinterlaced.mkv"))
+    check(frames == 30, f"interlaced: {frames} frames out == 30 in")
 
 stabilize_and_compare("preview", mp4, os.path.join(work, "preview.mp4"), "--preview", "-q")
 
