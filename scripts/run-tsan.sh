@@ -8,14 +8,13 @@
 # Environment: BUILD (default build-tsan), JOBS (default 1), TIMEOUT_MULTIPLIER
 # (default 10).
 #
-# Debian's GLib, GStreamer, OpenCV and TBB are not built with TSan, so two
-# kinds of synchronisation would be invisible to it and every property
-# access and every parallel stripe would be reported as a race:
-#   - GMutex and GCond (futex-based; GST_OBJECT_LOCK is a GMutex): the test
-#     processes preload tests/tsan/glib_mutex_annotations.c, which annotates
-#     them (scripts/tsan-wrapper.sh);
-#   - OpenCV's TBB workers: disstab::parallel_for (src/util/parallel_for.cpp)
-#     annotates the hand-off to the stripes and the join in a TSan build.
+# Debian's GLib, GStreamer, OpenCV and TBB are not built with TSan, so
+# GMutex and GCond (futex-based; GST_OBJECT_LOCK is a GMutex) would be
+# invisible to it and every property access would be reported as a race:
+# the test processes preload tests/tsan/glib_mutex_annotations.c, which
+# annotates them (scripts/tsan-wrapper.sh). disstab's own parallel loops
+# run on its WorkerPool (src/util/worker_pool.cpp: std::thread, std::mutex,
+# std::condition_variable, all seen by TSan), not on OpenCV's TBB workers.
 # tests/tsan/tsan_self_check.cpp checks both first, and checks that a real
 # race is still reported; the run stops if the set-up does not do its job.
 # Any report in a test (TSan exits 66) fails that test.

@@ -24,19 +24,20 @@ core_sources = files(
   'synthetic/synthetic_scene.cpp',
   'synthetic/shake_presets.cpp',
   'util/parallel_for.cpp',
+  'util/worker_pool.cpp',
 )
 
 core_inc = include_directories('.')
 
 disstab_core = static_library('disstab-core', core_sources,
   include_directories : core_inc,
-  dependencies : [opencv_dep, eigen_dep],
+  dependencies : [opencv_dep, eigen_dep, dependency('threads')],
   pic : true,
   gnu_symbol_visibility : 'hidden')
 
 disstab_core_dep = declare_dependency(link_with : disstab_core,
   include_directories : core_inc,
-  dependencies : [opencv_dep, eigen_dep])
+  dependencies : [opencv_dep, eigen_dep, dependency('threads')])
 
 # disstab-metrics: stabilization quality metrics over any output video
 # (tools/disstab-metrics, docs/metrics.md). Not part of the element.

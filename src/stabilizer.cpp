@@ -10,6 +10,7 @@
 #include "io/transform_log.hpp"
 #include "warp/affine_compensator.hpp"
 #include "warp/correction_limits.hpp"
+#include "util/worker_pool.hpp"
 
 namespace disstab {
 
@@ -22,27 +23,6 @@ double zoom_lever_px(cv::Size size) { return 0.5 * std::hypot(size.width, size.h
 bool is_zoom_border(BorderKind kind) {
     return kind == BorderKind::Crop || kind == BorderKind::AdaptiveZoom;
 }
-
-// config.threads for the OpenCV calls of one push() or render(), the
-// caller's setting put back afterwards (OpenCV's is process-wide). Every
-// OpenCV function used splits its work so that the result does not depend
-// on the thread count (DIS, whose stripes would, pins its own: see
-// kmeans_flow_estimator.cpp).
-class ScopedThreads {
-public:
-    explicit ScopedThreads(int threads)
-        : saved_(cv::getNumThreads()), wanted_(threads > 0 ? threads : cv::getNumberOfCPUs()) {
-        if (wanted_ != saved_) cv::setNumThreads(wanted_);
-    }
-    ~ScopedThreads() {
-        if (wanted_ != saved_) cv::setNumThreads(saved_);
-    }
-    ScopedThreads(const ScopedThreads&) = delete;
-    ScopedThreads& operator=(const ScopedThreads&) = delete;
-
-private:
-    int saved_, wanted_;
-};
 
 }  // namespace
 
@@ -62,12 +42,23 @@ void Stabilizer::build() {
     zoom_smoother_ =
         config_.motion_model == MotionModel::Similarity ? make_smoother(config_) : nullptr;
     compensator_ = make_compensator(config_);
+    make_pool();
     zoom_policy_.configure(config_.border, config_.limits);
     input_.reset();
     warned_input_ = false;
     if (!config_.transform_input.empty())
         input_ = std::make_unique<TransformLog>(TransformLog::read(config_.transform_input));
     reset();
+}
+
+// The stabilizer's own threads (config.threads, 0: one per core): its
+// parallel loops run there and on the calling thread, never on a pool shared
+// with the rest of the process (docs/architecture.md, threads).
+void Stabilizer::make_pool() {
+    const int wanted = config_.threads > 0 ? config_.threads : 0;
+    if (pool_ && pool_threads_ == wanted) return;
+    pool_ = std::make_unique<WorkerPool>(wanted);
+    pool_threads_ = wanted;
 }
 
 // The output file outlives rebuilds: it is one file per stream.
@@ -90,6 +81,7 @@ void Stabilizer::configure(const StabilizerConfig& config) {
         smoother_->retune(config_);
         if (zoom_smoother_) zoom_smoother_->retune(config_);
         zoom_policy_.configure(config_.border, config_.limits);
+        make_pool();
     }
     open_files();
 }
@@ -131,7 +123,7 @@ void Stabilizer::push(const cv::Mat& frame, LumaSource source, std::int64_t pts_
         push_from_file(result);
         return;
     }
-    const ScopedThreads threads(config_.threads);
+    const ScopedWorkerPool threads(pool_.get());
     // A fixed working resolution: the scale, capped so that the longer side
     // stays within analysis_max_px (estimation costs the same at 1080p as at
     // 960x720).
@@ -360,7 +352,7 @@ std::optional<FrameResult> Stabilizer::pop() {
 
 void Stabilizer::render(const FrameResult& result, const std::vector<cv::Mat>& in,
                         std::vector<cv::Mat>& out, const std::vector<PlaneFormat>& planes) {
-    const ScopedThreads threads(config_.threads);
+    const ScopedWorkerPool threads(pool_.get());
     renderer_.render(*compensator_, config_.border.kind, result, in, out, result.size, planes);
 }
 

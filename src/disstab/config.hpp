@@ -320,8 +320,11 @@ struct StabilizerConfig {
     /// 1920x1080 and 1280x720 are analysed at 480x270 (docs/performance.md).
     /// Motions are reported in full-resolution pixels either way.
     int analysis_max_px = 480;
-    /// Threads the stabilizer may use for its OpenCV calls and the warp
-    /// (0: all cores). The output does not depend on it.
+    /// Threads of the stabilizer's own parallel loops (the warp, the
+    /// downscale, block and tile searches): the calling thread plus
+    /// threads - 1 workers it owns (0: one per core). OpenCV's internal loops
+    /// run on OpenCV's process-wide pool, which the core never resizes. The
+    /// output does not depend on it.
     int threads = 0;
     /// Frames the smoother may look ahead (and the element holds back).
     /// moving-average uses max(1, lookahead_frames): 1 is the deck's 3-frame

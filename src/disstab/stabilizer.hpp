@@ -23,6 +23,7 @@ namespace disstab {
 
 class TransformWriter;
 class TransformLog;
+class WorkerPool;
 
 enum class LogLevel { Debug, Info, Warning };
 using Logger = std::function<void(LogLevel, const std::string&)>;
@@ -105,6 +106,7 @@ public:
 
 private:
     void open_files();
+    void make_pool();
     void push_from_file(FrameResult& result);
     void finish_result(FrameResult& r, bool from_path);
     void build();
@@ -126,6 +128,8 @@ private:
     std::unique_ptr<TrajectorySmoother> zoom_smoother_;
     ZoomPolicy zoom_policy_;
     FrameRenderer renderer_;
+    std::unique_ptr<WorkerPool> pool_;
+    int pool_threads_ = -1;
     std::unique_ptr<TransformWriter> writer_;
     std::string writer_path_;
     std::unique_ptr<TransformLog> input_;

@@ -49,22 +49,6 @@ float min_eigen_5x5(const cv::Mat& img, int x, int y) {
     return float((a + c) - std::sqrt((a - c) * (a - c) + b * b));
 }
 
-// OpenCV's thread count for a scope (process-wide, the caller's restored).
-class ScopedCvThreads {
-public:
-    explicit ScopedCvThreads(int n) : saved_(cv::getNumThreads()), wanted_(n) {
-        if (wanted_ != saved_) cv::setNumThreads(wanted_);
-    }
-    ~ScopedCvThreads() {
-        if (wanted_ != saved_) cv::setNumThreads(saved_);
-    }
-    ScopedCvThreads(const ScopedCvThreads&) = delete;
-    ScopedCvThreads& operator=(const ScopedCvThreads&) = delete;
-
-private:
-    int saved_, wanted_;
-};
-
 }  // namespace
 
 // Keep flow vectors only where the previous frame has texture in both
@@ -224,10 +208,9 @@ MotionEstimate KMeansFlowEstimator::estimate(const cv::Mat& prev_grey, const cv:
     // Flow from prev to curr: prev(p) ~ curr(p + flow(p)), the direction of
     // the motion convention.
     if (dis_) {
-        // DIS with spatial propagation walks each of its stripes in order,
-        // and makes as many stripes as OpenCV has threads: its flow would
-        // depend on the thread count. One stripe, always.
-        const ScopedCvThreads one(1);
+        // DIS with spatial propagation walks each of its stripes in order;
+        // OpenCV 4.6 fixes their number (8) whatever its thread count, so the
+        // flow does not depend on it (tests/core/util/test_parallel.cpp).
         dis_->calc(prev_grey, curr_grey, flow_);
     } else
         cv::calcOpticalFlowFarneback(prev_grey, curr_grey, flow_, fb.pyr_scale, fb.levels,

@@ -1,14 +1,12 @@
-// disstab::parallel_for: cv::parallel_for_ (docs/architecture.md, threads),
-// with the ordering it guarantees made visible to ThreadSanitizer.
+// disstab::parallel_for: the parallel loop of disstab's own code (the
+// estimators' block and tile loops, the warp, the analysis downscale).
 //
-// Why a wrapper: OpenCV runs the stripes on its TBB workers, and Debian's
-// TBB is not built with TSan, so TSan sees neither the hand-off of the
-// caller's data to the workers nor the join at the end, and reports every
-// read of a frame or parameter in a stripe as a race with the caller's
-// writes before the call (scripts/run-tsan.sh, docs/reliability.md). In a
-// TSan build the wrapper adds exactly those two edges; the stripes stay
-// unordered among themselves, so a real race between stripes is still
-// reported. In any other build it is cv::parallel_for_ itself.
+// It runs on the WorkerPool of the calling thread's ScopedWorkerPool (the
+// Stabilizer sets its own around push() and render()), or on the calling
+// thread alone when there is none: never on OpenCV's process-wide pool,
+// whose size is the application's (docs/architecture.md, threads). Bodies
+// must give the same result for any split of the range, which is what keeps
+// the output independent of the thread count.
 #pragma once
 
 #include <functional>

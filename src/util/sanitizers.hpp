@@ -1,5 +1,5 @@
 // Which sanitizer this translation unit is built with, for the few places
-// that must cooperate with one (util/parallel_for.cpp, util/cpu_dispatch.hpp).
+// that must cooperate with one (util/cpu_dispatch.hpp).
 #pragma once
 
 // GCC defines __SANITIZE_THREAD__; clang answers __has_feature.

@@ -39,3 +39,12 @@ test_plan_score = executable('test_plan_score', 'test_plan_score.cpp',
   include_directories : include_directories('../../bench/reference'),
   dependencies : [disstab_metrics_dep, disstab_core_dep, gtest_dep])
 test('core-plan_score', test_plan_score, suite : 'core', timeout : 60)
+
+# Tests laid out like src/: tests/core/<folder>/test_<name>.cpp tests
+# src/<folder>/<name>.
+foreach path : ['util/test_parallel']
+  name = path.split('/')[-1]
+  exe = executable(path.replace('/', '_'), path + '.cpp',
+    dependencies : [disstab_core_dep, gtest_dep])
+  test('core-' + path.replace('/test_', '-'), exe, suite : 'core', timeout : 300)
+endforeach

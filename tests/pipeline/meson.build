@@ -27,6 +27,17 @@ test('pipeline-rtp-loopback-loss', test_rtp_loopback,
   suite : 'pipeline',
   timeout : 120)
 
+# Several elements with different `threads` in one process, 20 times
+# (issue 13: a process-wide cv::setNumThreads crashed about 1 run in 4).
+test_multi_instance = executable('test_multi_instance', 'test_multi_instance.cpp',
+  dependencies : [gst_dep])
+test('pipeline-multi-instance', test_multi_instance,
+  args : ['20'],
+  depends : gstdisstab,
+  env : pipeline_env,
+  suite : 'pipeline',
+  timeout : 300)
+
 # Added latency per frame (docs/reliability.md): not tests, benchmarks.
 #   meson test -C build --benchmark --suite latency
 measure_latency = executable('measure_latency', 'measure_latency.cpp',

@@ -2,8 +2,9 @@
 //
 // A clean TSan run means something only if TSan both sees the
 // synchronisation disstab relies on (GMutex and GCond through
-// glib_mutex_annotations.c, OpenCV's TBB workers through
-// disstab::parallel_for) and still reports a race where there is one.
+// glib_mutex_annotations.c; disstab::parallel_for on a stabilizer's
+// WorkerPool, std::thread with std::mutex and std::condition_variable) and
+// still reports a race where there is one.
 // Each mode here is one such case; run-tsan.sh runs them all and expects a
 // report (TSan's exit code) from exactly the racy ones.
 //
@@ -11,12 +12,14 @@
 //   tsan-self-check grecmutex-guarded  the same under a GRecMutex (GST_PAD_STREAM_LOCK): clean
 //   tsan-self-check gcond-handoff      data handed over with GMutex + GCond: clean
 //   tsan-self-check unguarded          two threads, a counter, no lock: a race
-//   tsan-self-check stripes-handoff    parallel_for reads the caller's data, the
-//                                      caller reads the stripes' output: clean
+//   tsan-self-check stripes-handoff    parallel_for on a WorkerPool reads the
+//                                      caller's data, the caller reads the
+//                                      stripes' output: clean
 //   tsan-self-check stripes-race       every stripe writes one shared int: a race
 //   tsan-self-check raw-stripes-handoff  stripes-handoff through cv::parallel_for_
-//                                      itself: reported, which is why
-//                                      disstab::parallel_for exists
+//                                      (OpenCV's TBB workers, not built with
+//                                      TSan): reported, one reason disstab's
+//                                      loops do not run there
 
 #include <glib.h>
 
@@ -29,6 +32,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "util/parallel_for.hpp"
+#include "util/worker_pool.hpp"
 
 namespace {
 
@@ -113,10 +117,13 @@ int stripes(bool race, bool raw) {
             if (race) shared += 1;
         }
     };
-    if (raw)
+    if (raw) {
         cv::parallel_for_(cv::Range(0, 64), stripe, 16);
-    else
+    } else {
+        disstab::WorkerPool pool(2);
+        const disstab::ScopedWorkerPool scope(&pool);
         disstab::parallel_for(cv::Range(0, 64), stripe, 16);
+    }
     long sum = 0;
     for (int v : out) sum += v;
     std::printf("sum %ld shared %d\n", sum, shared);
