@@ -3,17 +3,10 @@
 
 #include <opencv2/core.hpp>
 
+#include "disstab/plane_format.hpp"
 #include "disstab/rigid_transform.hpp"
 
 namespace disstab {
-
-/// How a plane relates to the full-resolution frame the correction is
-/// expressed in: chroma planes of I420 are subsampled 2x2, NV12's UV plane
-/// too (as one two-channel plane).
-struct PlaneGeometry {
-    int subsample_x = 1;
-    int subsample_y = 1;
-};
 
 /// What a pixel whose source lies outside the frame gets.
 enum class EdgeMode {

@@ -13,8 +13,10 @@
 
 #include "disstab/compensator.hpp"
 #include "disstab/config.hpp"
+#include "disstab/frame_result.hpp"
 #include "disstab/motion_estimate.hpp"
 #include "disstab/motion_estimator.hpp"
+#include "disstab/plane_format.hpp"
 #include "disstab/trajectory_smoother.hpp"
 #include "warp/frame_renderer.hpp"
 #include "warp/zoom_policy.hpp"
@@ -33,32 +35,6 @@ enum class LumaSource {
     Grey,  ///< CV_8UC1: luma plane of a YUV frame, or GRAY8
     RGBA,  ///< CV_8UC4 with R, G, B at bytes 0, 1, 2 (RGBA, RGBx)
     BGRA,  ///< CV_8UC4 with B, G, R at bytes 0, 1, 2 (BGRA, BGRx)
-};
-
-/// Everything known about one frame once its correction is decided. All
-/// translations in full-resolution pixels, about frame_centre(full size).
-struct FrameResult {
-    std::uint64_t index = 0;      ///< push count since construction
-    std::int64_t pts_ns = -1;     ///< as pushed (-1: none); for the transform file
-    cv::Size size;                ///< the full-resolution frame size
-    bool analysed = false;        ///< false: too small, or first frame after a reset
-    MotionEstimate estimate;      ///< motion from the previous frame to this one
-    RigidTransform raw_path;      ///< accumulated estimate since the last reset
-    RigidTransform smoothed_path; ///< what the smoother wants the path to be
-    RigidTransform correction;    ///< input -> output transform to apply (before the zoom)
-    /// Zoom about the centre applied after `correction`: the border zoom
-    /// (crop, adaptive-zoom) times the path's (motion-model=similarity).
-    double zoom = 1.0;
-    double raw_zoom = 1.0;        ///< motion-model=similarity: accumulated zoom of the path
-    double smoothed_zoom = 1.0;   ///< ... and its smoothed value
-    bool reanchored = false;      ///< compensation=reference: this frame became the reference
-    bool limited = false;         ///< the correction was clamped by the limits
-
-    /// What the compensator applies: a point p of the input lands at
-    /// apply(applied(), p, frame_centre(size)) in the output.
-    ZoomedTransform applied() const { return {correction, zoom}; }
-    /// The raw path as a transform from the path's first frame to this one.
-    ZoomedTransform raw_view() const { return {raw_path, raw_zoom}; }
 };
 
 class Stabilizer {

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "disstab/stabilizer.hpp"
+#include "disstab/frame_result.hpp"
 
 namespace disstab {
 

@@ -13,11 +13,10 @@
 
 #include <opencv2/core.hpp>
 
+#include "disstab/frame_result.hpp"
 #include "disstab/rigid_transform.hpp"
 
 namespace disstab {
-
-struct FrameResult;
 
 /// A transform file that cannot be opened, written or parsed.
 class TransformFileError : public std::runtime_error {
@@ -56,10 +55,9 @@ public:
     /// Throws TransformFileError when the file cannot be created.
     explicit TransformWriter(const std::string& path);
     void write(const FrameResult& result);
-    const std::string& path() const { return path_; }
 
 private:
-    std::string path_;
+    std::string path_;  ///< for the error message
     std::ofstream out_;
     cv::Size size_;
     bool header_ = false;

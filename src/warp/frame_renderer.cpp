@@ -5,7 +5,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "disstab/stabilizer.hpp"
 
 namespace disstab {
 

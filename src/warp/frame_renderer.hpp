@@ -9,17 +9,11 @@
 
 #include "disstab/compensator.hpp"
 #include "disstab/config.hpp"
+#include "disstab/frame_result.hpp"
+#include "disstab/plane_format.hpp"
 #include "disstab/rigid_transform.hpp"
 
 namespace disstab {
-
-struct FrameResult;
-
-/// One plane of the frame format: its subsampling and what black is in it.
-struct PlaneFormat {
-    PlaneGeometry geometry;
-    cv::Scalar border;
-};
 
 /// The edge mode a border kind warps with (crop and adaptive-zoom zoom the
 /// border out of sight; what little shows is constant, like fill-previous

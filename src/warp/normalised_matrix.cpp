@@ -21,12 +21,4 @@ std::array<double, 16> normalised_matrix(const ZoomedTransform& t, cv::Size size
             b0,  b1,  0, 1};
 }
 
-cv::Point2d to_normalised(const cv::Point2d& p, cv::Size size) {
-    return {(p.x + 0.5) / size.width, 1.0 - (p.y + 0.5) / size.height};
-}
-
-cv::Point2d from_normalised(const cv::Point2d& n, cv::Size size) {
-    return {n.x * size.width - 0.5, (1.0 - n.y) * size.height - 0.5};
-}
-
 }  // namespace disstab

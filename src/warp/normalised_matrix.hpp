@@ -19,8 +19,4 @@ namespace disstab {
 /// centres at integers and y down, as everywhere in disstab.
 std::array<double, 16> normalised_matrix(const ZoomedTransform& t, cv::Size size);
 
-/// Pixel coordinates <-> that normalised space.
-cv::Point2d to_normalised(const cv::Point2d& p, cv::Size size);
-cv::Point2d from_normalised(const cv::Point2d& n, cv::Size size);
-
 }  // namespace disstab

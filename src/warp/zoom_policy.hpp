@@ -64,7 +64,6 @@ public:
     void reset();
 
     double zoom() const { return zoom_; }
-    bool warmed_up() const { return frames_ >= options_.warmup_frames; }
 
 private:
     double max_zoom() const;
