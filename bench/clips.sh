@@ -15,7 +15,8 @@
 #   --seed N      seed                                      [1]
 #   --y4m         also write OUT/<profile>.y4m (lossless, for ffmpeg-side use)
 #   PROFILE...    presets to generate [handheld-walk uav-vibration strong-shake
-#                 pan moving-objects]
+#                 pan moving-objects large-object-plain weak-texture
+#                 extreme-shake whip-pan (the hard cases of issue 12)]
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -36,12 +37,13 @@ while [ $# -gt 0 ]; do
     --size)   need "$@"; SIZE=$2; shift 2 ;;
     --seed)   need "$@"; SEED=$2; shift 2 ;;
     --y4m)    Y4M=1; shift ;;
-    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "clips.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
     *)  PROFILES+=("$1"); shift ;;
   esac
 done
-[ ${#PROFILES[@]} -gt 0 ] || PROFILES=(handheld-walk uav-vibration strong-shake pan moving-objects)
+[ ${#PROFILES[@]} -gt 0 ] || PROFILES=(handheld-walk uav-vibration strong-shake pan moving-objects
+  large-object-plain weak-texture extreme-shake whip-pan)
 
 case "$BUILD" in /*) ;; *) BUILD=$ROOT/$BUILD ;; esac
 SHAKE=$BUILD/tools/disstab-shake

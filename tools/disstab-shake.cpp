@@ -43,9 +43,12 @@ using disstab::RigidTransform;
 }
 
 // ---------------------------------------------------------------- presets
+
 // src/synthetic/shake_presets.cpp holds them (the true-path benches use them too).
 
 using Preset = synth::ShakePreset;
+using synth::ObjectLayout;
+using synth::SceneLook;
 const std::vector<Preset>& presets() { return synth::shake_presets(); }
 const Preset* find_preset(const std::string& name) { return synth::find_shake_preset(name); }
 
@@ -90,6 +93,10 @@ void usage(std::FILE* to) {
         "  --pan-start N        the pan starts at frame N (a velocity step)\n"
         "  --sway-px X          intended slow horizontal sway amplitude, px\n"
         "  --sway-period N      sway period, frames\n"
+        "Look overrides:\n"
+        "  --contrast X         synthetic background contrast, 1 = as generated\n"
+        "  --noise X            sensor noise, grey levels RMS (shaken clip only)\n"
+        "  --shutter X          motion blur: exposure as a fraction of the frame interval\n"
         "Presets (at 640 px wide; amplitudes scale with width/640 unless --no-scale):\n");
     for (const auto& p : presets()) {
         const auto& s = p.profile;
@@ -103,6 +110,15 @@ void usage(std::FILE* to) {
                      s.vibration_hz, s.vibration_px.x, s.vibration_px.y, s.vibration_deg,
                      s.pan_px_per_frame.x, s.pan_px_per_frame.y, s.pan_start_frame, s.sway_px,
                      s.sway_period_frames, p.objects);
+        const SceneLook& l = p.look;
+        if (l.contrast != 1.0 || l.noise_grey > 0 || l.shutter > 0 || l.fps != 30.0 ||
+            l.layout != ObjectLayout::Standard || s.whip_start_frame >= 0)
+            std::fprintf(to,
+                         "                  %g fps; background contrast %.2g; noise %.2g grey;"
+                         " shutter %.2g; %s objects%s\n",
+                         l.fps, l.contrast, l.noise_grey, l.shutter,
+                         l.layout == ObjectLayout::Large ? "large" : "standard",
+                         s.whip_start_frame >= 0 ? "; whip pan" : "");
     }
     std::fprintf(
         to,
@@ -139,6 +155,7 @@ struct Options {
         sway_period;
     std::optional<cv::Point2d> vib_px, pan_px;
     std::optional<int> pan_start;
+    std::optional<double> contrast, noise, shutter;
 };
 
 double to_double(const std::string& opt, const std::string& v) {
@@ -249,6 +266,12 @@ Options parse(int argc, char** argv) {
             o.sway_px = to_double(a, next());
         } else if (a == "--sway-period") {
             o.sway_period = to_double(a, next());
+        } else if (a == "--contrast") {
+            o.contrast = to_double(a, next());
+        } else if (a == "--noise") {
+            o.noise = to_double(a, next());
+        } else if (a == "--shutter") {
+            o.shutter = to_double(a, next());
         } else {
             usage(stderr);
             die("unknown argument '" + a + "'");
@@ -268,6 +291,9 @@ Options parse(int argc, char** argv) {
                           &o.sway_px})
         if (*v && **v < 0) die("shake amplitudes, frequencies and times must not be negative");
     if (o.sway_period && !(*o.sway_period > 0)) die("--sway-period must be positive");
+    if (o.contrast && !(*o.contrast >= 0 && *o.contrast <= 1)) die("--contrast must be 0..1");
+    if (o.noise && !(*o.noise >= 0)) die("--noise must not be negative");
+    if (o.shutter && !(*o.shutter >= 0 && *o.shutter <= 1)) die("--shutter must be 0..1");
     if (o.out.empty() || o.truth.empty()) die("--out and --truth must not be empty");
     return o;
 }
@@ -356,12 +382,35 @@ struct SceneObject {
     cv::Rect2d rect;
     cv::Point2d velocity;
     cv::Mat texture;  // CV_8UC3 or CV_8UC1, rect-sized
+    // A hand's back-and-forth on top: amplitude (px) and period (frames).
+    cv::Point2d sway_px{0.0, 0.0};
+    cv::Point2d sway_period{1.0, 1.0};
+
+    cv::Point2d position(int n) const {
+        return {rect.x + velocity.x * n + sway_px.x * std::sin(2 * M_PI * n / sway_period.x),
+                rect.y + velocity.y * n + sway_px.y * std::sin(2 * M_PI * n / sway_period.y)};
+    }
 };
 
 std::vector<SceneObject> make_objects(int count, cv::Size size, int frames, std::uint64_t seed,
-                                      bool colour) {
+                                      bool colour, ObjectLayout layout) {
     const double w = size.width, h = size.height;
     const double span = std::max(frames - 1, 1);
+    if (layout == ObjectLayout::Large && count > 0) {
+        // A printed box held up to the camera: 0.70 x 0.72 of the frame
+        // (50%), centred, shaken by the hand that holds it, 3% of the width
+        // left and right and 2% of the height up and down (up to 4 px/frame
+        // of its own motion at 640x480), with the strongest texture in the
+        // scene. The frame's edges stay background.
+        SceneObject o;
+        o.rect = cv::Rect2d(0.15 * w, 0.14 * h, 0.70 * w, 0.72 * h);
+        o.sway_px = cv::Point2d(0.03 * w, 0.02 * h);
+        o.sway_period = cv::Point2d(30.0, 23.0);
+        const cv::Size ts(int(std::ceil(o.rect.width)), int(std::ceil(o.rect.height)));
+        const std::uint64_t tseed = seed * 1000 + 11;
+        o.texture = colour ? synth::textured_colour_image(ts, tseed) : synth::textured_image(ts, tseed);
+        return {o};
+    }
     struct Layout {
         double x, y, w, h, vx, vy;
     };
@@ -417,7 +466,8 @@ public:
         const cv::Matx23d tm = disstab::to_matrix(t, fc_);
         const cv::Rect bounds(cv::Point(0, 0), size_);
         for (const auto& o : objects_) {
-            const double x0 = o.rect.x + o.velocity.x * n, y0 = o.rect.y + o.velocity.y * n;
+            const cv::Point2d at = o.position(n);
+            const double x0 = at.x, y0 = at.y;
             // texture pixel (a, b) -> clean-view point (x0 + a, y0 + b) -> t.
             cv::Matx23d a = tm;
             a(0, 2) += tm(0, 0) * x0 + tm(0, 1) * y0;
@@ -548,12 +598,17 @@ int main(int argc, char** argv) {
         cv::Size size = o.size.value_or(cv::Size(640, 480));
         if (!o.size && !o.synthetic)
             size = cv::Size(std::max(64, source_size.width & ~1), std::max(48, source_size.height & ~1));
-        const double fps = o.fps.value_or(video && source_fps > 0 && source_fps < 1000 ? source_fps : 30.0);
+        const Preset& preset = *find_preset(o.profile);
+        SceneLook look = preset.look;
+        if (o.contrast) look.contrast = *o.contrast;
+        if (o.noise) look.noise_grey = *o.noise;
+        if (o.shutter) look.shutter = *o.shutter;
+        const double fps =
+            o.fps.value_or(video && source_fps > 0 && source_fps < 1000 ? source_fps : look.fps);
         int frames = o.frames.value_or(150);
         if (video && !o.frames && source_frames > 0) frames = source_frames;
 
         // ---- the shake
-        const Preset& preset = *find_preset(o.profile);
         synth::ShakeProfile profile = preset.profile;
         if (o.scale) synth::scale_to_width(profile, size.width);
         if (o.jitter_px) profile.jitter_px = *o.jitter_px;
@@ -595,6 +650,8 @@ int main(int argc, char** argv) {
             plane_size.height = std::max(plane_size.height, size.height);
             plane = o.colour ? synth::textured_colour_image(plane_size, o.seed)
                              : synth::textured_image(plane_size, o.seed);
+            if (look.contrast != 1.0)
+                plane.convertTo(plane, -1, look.contrast, look.mean_grey * (1.0 - look.contrast));
         } else {
             const double k0 = std::max(double(size.width) / source_size.width,
                                        double(size.height) / source_size.height);
@@ -633,7 +690,48 @@ int main(int argc, char** argv) {
         };
         if (!o.synthetic && !video) plane = prepare(still);
 
-        const Renderer renderer(size, centre, make_objects(n_objects, size, frames, o.seed, o.colour));
+        const Renderer renderer(size, centre,
+                                make_objects(n_objects, size, frames, o.seed, o.colour, look.layout));
+        // What the camera records for frame n: the scene at its pose, or,
+        // with a shutter, the mean over the poses during the exposure (the
+        // path interpolated linearly between frames, centred on frame n);
+        // then the sensor noise.
+        auto pose_at = [&](const std::vector<RigidTransform>& path, double t) {
+            const int last = int(path.size()) - 1;
+            const int i = std::clamp(int(std::floor(t)), 0, std::max(0, last - 1));
+            const int j = std::min(i + 1, last);
+            const double f = t - i;
+            return RigidTransform{path[i].dx_px + f * (path[j].dx_px - path[i].dx_px),
+                                  path[i].dy_px + f * (path[j].dy_px - path[i].dy_px),
+                                  path[i].angle_rad + f * (path[j].angle_rad - path[i].angle_rad)};
+        };
+        auto record = [&](int n) {
+            cv::Mat frame;
+            if (look.shutter > 0 && frames > 1) {
+                const int k = std::max(2, look.blur_samples);
+                cv::Mat acc, f32;
+                for (int s = 0; s < k; ++s) {
+                    const double t = n + look.shutter * (double(s) / (k - 1) - 0.5);
+                    renderer.render(plane, pose_at(poses, t), pose_at(intended, t), n)
+                        .convertTo(f32, CV_32F);
+                    if (acc.empty()) acc = f32.clone();
+                    else acc += f32;
+                }
+                acc.convertTo(frame, plane.depth() == CV_8U ? CV_8U : plane.depth(), 1.0 / k);
+            } else {
+                frame = renderer.render(plane, poses[n], intended[n], n);
+            }
+            if (look.noise_grey > 0) {
+                cv::RNG rng(o.seed * 1000003ull + 7919ull * std::uint64_t(n) + 17);
+                cv::Mat noise(frame.size(), CV_MAKETYPE(CV_32F, frame.channels()));
+                rng.fill(noise, cv::RNG::NORMAL, 0.0, look.noise_grey);
+                cv::Mat f32;
+                frame.convertTo(f32, CV_32F);
+                f32 += noise;
+                f32.convertTo(frame, frame.depth());
+            }
+            return frame;
+        };
 
         VideoOut out(o.out, size, fps, o.colour, o.quality);
         std::unique_ptr<VideoOut> clean;
@@ -652,7 +750,7 @@ int main(int argc, char** argv) {
                 if (!cap.read(f) || f.empty()) break;
                 plane = prepare(f);
             }
-            out.write(renderer.render(plane, poses[n], intended[n], n));
+            out.write(record(n));
             if (clean) clean->write(renderer.render(plane, intended[n], intended[n], n));
 
             RigidTransform motion;
@@ -707,6 +805,8 @@ int main(int argc, char** argv) {
                 "  \"vibration_deg\": %.6g,\n  \"pan_px_per_frame\": [%.6g, %.6g],\n"
                 "  \"pan_start_frame\": %d,\n  \"sway_px\": %.6g,\n  \"sway_period_frames\": %.6g,\n"
                 "  \"shake_rms_px\": [%.6g, %.6g],\n  \"shake_rms_deg\": %.6g,\n"
+                "  \"contrast\": %.6g,\n  \"noise_grey\": %.6g,\n  \"shutter\": %.6g,\n"
+                "  \"whip_start_frame\": %d,\n  \"whip_px_per_frame\": [%.6g, %.6g],\n"
                 "  \"zoom_percent\": %.4g,\n  \"scene_size\": [%d, %d],\n"
                 "  \"margin_px\": [%.1f, %.1f],\n  \"least_spare_px\": %.2f,\n"
                 "  \"out\": \"%s\",\n  \"truth\": \"%s\",\n  \"clean\": \"%s\"\n}\n",
@@ -716,7 +816,9 @@ int main(int argc, char** argv) {
                 profile.correlation_frames, profile.vibration_hz, profile.vibration_px.x,
                 profile.vibration_px.y, profile.vibration_deg, profile.pan_px_per_frame.x,
                 profile.pan_px_per_frame.y, profile.pan_start_frame, profile.sway_px,
-                profile.sway_period_frames, rms_x, rms_y, rms_deg, zoom_pct, plane_size.width,
+                profile.sway_period_frames, rms_x, rms_y, rms_deg, look.contrast, look.noise_grey,
+                look.shutter, profile.whip_start_frame, profile.whip_px_per_frame.x,
+                profile.whip_px_per_frame.y, zoom_pct, plane_size.width,
                 plane_size.height, margin.x, margin.y, spare, json_escape(o.out).c_str(),
                 json_escape(o.truth).c_str(), json_escape(o.clean).c_str());
             meta << buf;

@@ -21,6 +21,27 @@ ShakeProfile make_profile(double jitter_px, double jitter_deg, double correlatio
     return p;
 }
 
+ShakeProfile with_whip(ShakeProfile p, int start, cv::Point2d px_per_frame,
+                              int frames, int ramp) {
+    p.whip_start_frame = start;
+    p.whip_px_per_frame = px_per_frame;
+    p.whip_frames = frames;
+    p.whip_ramp_frames = ramp;
+    return p;
+}
+
+SceneLook make_look(double contrast, double mean_grey, double noise_grey, double shutter,
+                    double fps, ObjectLayout layout) {
+    SceneLook l;
+    l.contrast = contrast;
+    l.mean_grey = mean_grey;
+    l.noise_grey = noise_grey;
+    l.shutter = shutter;
+    l.fps = fps;
+    l.layout = layout;
+    return l;
+}
+
 }  // namespace
 
 const std::vector<ShakePreset>& shake_presets() {
@@ -37,6 +58,25 @@ const std::vector<ShakePreset>& shake_presets() {
          make_profile(2.0, 0.25, 2.0, 0.0, {0.0, 0.0}, 0.0, {3.0, 0.0}, 30, 0.0, 120.0), 0},
         {"moving-objects", "moderate jitter, slow pan, 3 large objects moving in the scene",
          make_profile(4.0, 0.5, 2.0, 0.0, {0.0, 0.0}, 0.0, {0.5, 0.0}, 0, 0.0, 120.0), 3},
+        // The hard cases of issue 12: which motion is the camera's when the
+        // background says little, and what to do when nothing can be trusted.
+        {"large-object-plain",
+         "a textured object over 50% of the frame, shaken by hand, over a plain, noisy background",
+         make_profile(4.0, 0.4, 2.0, 0.0, {0.0, 0.0}, 0.0, {0.0, 0.0}, 0, 0.0, 120.0), 1,
+         make_look(0.04, 170.0, 1.5, 0.0, 30.0, ObjectLayout::Large)},
+        {"weak-texture",
+         "a low-contrast wall / sky / snow / ceiling with sensor noise, handheld shake, slow pan",
+         make_profile(3.0, 0.3, 2.0, 0.0, {0.0, 0.0}, 0.0, {0.4, 0.1}, 0, 0.0, 120.0), 0,
+         make_look(0.15, 140.0, 2.0, 0.0, 30.0, ObjectLayout::Standard)},
+        {"extreme-shake",
+         "15-25 px of shake per frame at 10 fps, with motion blur (half-frame shutter)",
+         make_profile(11.0, 0.8, 0.5, 0.0, {0.0, 0.0}, 0.0, {0.5, 0.0}, 0, 0.0, 120.0), 0,
+         make_look(1.0, 128.0, 1.0, 0.5, 10.0, ObjectLayout::Standard)},
+        {"whip-pan",
+         "mild jitter, still, then a sudden fast pan (24 px/frame for 16 frames) at frame 60",
+         with_whip(make_profile(2.0, 0.25, 2.0, 0.0, {0.0, 0.0}, 0.0, {0.0, 0.0}, 0, 0.0, 120.0),
+                   60, {24.0, 2.0}, 16, 3),
+         0, make_look(1.0, 128.0, 1.0, 0.25, 30.0, ObjectLayout::Standard)},
     };
     return all;
 }
@@ -53,6 +93,7 @@ void scale_to_width(ShakeProfile& profile, int width) {
     profile.vibration_px *= s;
     profile.pan_px_per_frame *= s;
     profile.sway_px *= s;
+    profile.whip_px_per_frame *= s;
 }
 
 ShakeProfile preset_profile(const ShakePreset& preset, int width, double fps, std::uint64_t seed,

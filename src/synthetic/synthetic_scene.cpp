@@ -125,13 +125,29 @@ static std::vector<double> correlated_noise(cv::RNG& rng, int count, double rms,
     return v;
 }
 
+// Velocity profile of the whip pan at frame i (0..1 of its peak): a raised
+// cosine up over `ramp` frames, flat, a raised cosine down, zero outside.
+static double whip_speed(const ShakeProfile& p, int i) {
+    if (p.whip_start_frame < 0) return 0.0;
+    const double t = i - p.whip_start_frame;
+    const double ramp = std::max(1, p.whip_ramp_frames);
+    const double len = std::max(double(p.whip_frames), 2 * ramp);
+    if (t <= 0 || t >= len) return 0.0;
+    if (t < ramp) return 0.5 - 0.5 * std::cos(M_PI * t / ramp);
+    if (t > len - ramp) return 0.5 - 0.5 * std::cos(M_PI * (len - t) / ramp);
+    return 1.0;
+}
+
 std::vector<RigidTransform> intended_path(const ShakeProfile& profile, int count) {
     std::vector<RigidTransform> path(count);
+    cv::Point2d whip(0.0, 0.0);
     for (int i = 0; i < count; ++i) {
         const double t = std::max(0, i - profile.pan_start_frame);
         const double sway =
             profile.sway_px * std::sin(2 * M_PI * i / std::max(1.0, profile.sway_period_frames));
-        path[i] = {profile.pan_px_per_frame.x * t + sway, profile.pan_px_per_frame.y * t, 0.0};
+        whip += whip_speed(profile, i) * profile.whip_px_per_frame;
+        path[i] = {profile.pan_px_per_frame.x * t + sway + whip.x,
+                   profile.pan_px_per_frame.y * t + whip.y, 0.0};
     }
     return path;
 }

@@ -77,6 +77,15 @@ struct ShakeProfile {
     cv::Point2d vibration_px{0.0, 0.0};  ///< amplitude per axis, px
     double vibration_deg = 0.0;          ///< rotation amplitude, degrees
     double fps = 30.0;                   ///< frame rate the frequency refers to
+    // A sudden fast pan (a whip pan, or a yaw seen by the image): part of
+    // the intended path. From whip_start_frame the velocity rises smoothly
+    // to whip_px_per_frame over whip_ramp_frames, holds, and falls back to
+    // zero over whip_ramp_frames, whip_frames after the start. A negative
+    // start (the default) leaves the intended path as it was.
+    int whip_start_frame = -1;
+    cv::Point2d whip_px_per_frame{0.0, 0.0};
+    int whip_frames = 16;
+    int whip_ramp_frames = 3;
 };
 
 /// Camera poses of frames 0..count-1 for a profile (intended path with the
