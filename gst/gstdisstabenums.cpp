@@ -72,7 +72,7 @@ gst_disstab_method_get_type (void)
 {
   static const GEnumValue values[] = {
     {GST_DISSTAB_METHOD_KMEANS,
-        "Farneback dense flow, K-means dominant cluster (Rahmaniar 2021)",
+        "Dense optical flow (kmeans-flow), K-means dominant cluster (Rahmaniar 2021)",
         "kmeans"},
     {GST_DISSTAB_METHOD_BLOCK,
         "16x16 block matching, MSE, search -15..15; median + robust rigid fit",
@@ -139,8 +139,8 @@ gst_disstab_flow_get_type (void)
     {GST_DISSTAB_FLOW_DIS,
         "DIS optical flow, ultrafast preset: several times cheaper", "dis"},
     {GST_DISSTAB_FLOW_DIS_FINE,
-        "DIS optical flow down to pyramid level 1: as accurate as Farneback, "
-        "about 3x faster", "dis-fine"},
+        "DIS optical flow down to pyramid level 1 (default): as accurate as "
+        "Farneback, about 3x faster", "dis-fine"},
     {0, NULL, NULL},
   };
   static const GType type = g_enum_register_static ("GstDisstabFlow", values);

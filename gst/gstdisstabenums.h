@@ -14,9 +14,10 @@ G_BEGIN_DECLS
 
 /**
  * GstDisstabMethod:
- * @GST_DISSTAB_METHOD_KMEANS: Farneback dense optical flow; the camera
- *   motion is the rigid fit of the dominant K-means cluster of the flow
- *   vectors (Rahmaniar 2021).
+ * @GST_DISSTAB_METHOD_KMEANS: dense optical flow (kmeans-flow: DIS fine by
+ *   default, the paper's Farneback selectable); the camera motion is the
+ *   rigid fit of the dominant K-means cluster of the flow vectors
+ *   (Rahmaniar 2021).
  * @GST_DISSTAB_METHOD_BLOCK: 16x16 block matching (MSE, search -15..15),
  *   coarse to fine; median translation refined by a robust rigid fit.
  * @GST_DISSTAB_METHOD_PHASE: phase correlation of the frame and of 4x4
@@ -85,8 +86,9 @@ typedef enum
  *   preset): several times cheaper; with the Lucas-Kanade refinement of
  *   the camera cluster it is as accurate (docs/accuracy.md), except with
  *   an object over a third of the frame.
- * @GST_DISSTAB_FLOW_DIS_FINE: DIS down to pyramid level 1: as accurate as
- *   Farneback, also with a large moving object, about 3x faster.
+ * @GST_DISSTAB_FLOW_DIS_FINE: DIS down to pyramid level 1, the default: as
+ *   accurate as Farneback, also with a large moving object, about 3x
+ *   faster.
  *
  * The dense flow behind method=kmeans. Numerically identical to
  * disstab::DenseFlowKind.

@@ -120,7 +120,9 @@ struct FarnebackOptions {
 };
 
 struct KMeansFlowOptions {
-    DenseFlowKind flow = DenseFlowKind::Farneback;
+    /// DIS fine: the fastest flow as accurate as Farneback on every accuracy
+    /// sequence and clip measured (docs/performance.md, issue 14).
+    DenseFlowKind flow = DenseFlowKind::DISFine;
     FarnebackOptions farneback;
     int grid_step_px = 8;           ///< flow sampled every grid_step_px (analysis pixels)
     int border_px = 8;              ///< no samples this close to the edge (flow is unreliable there)

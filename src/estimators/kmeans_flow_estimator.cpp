@@ -12,6 +12,10 @@
 namespace disstab {
 
 KMeansFlowEstimator::KMeansFlowEstimator(const KMeansFlowOptions& options) : options_(options) {
+    make_dis();
+}
+
+void KMeansFlowEstimator::make_dis() {
     if (options_.flow == DenseFlowKind::DIS || options_.flow == DenseFlowKind::DISFine) {
         dis_ = cv::DISOpticalFlow::create(options_.dis_preset);
         int finest = options_.dis_finest_scale;
@@ -211,6 +215,14 @@ MotionEstimate KMeansFlowEstimator::estimate(const cv::Mat& prev_grey, const cv:
         // DIS with spatial propagation walks each of its stripes in order;
         // OpenCV 4.6 fixes their number (8) whatever its thread count, so the
         // flow does not depend on it (tests/core/util/test_parallel.cpp).
+        // OpenCV 4.6's DIS crashes when the frame size changes and the flow
+        // passed in (the previous frame's, its initial guess) has the new
+        // size: a new size gets a new instance.
+        if (prev_grey.size() != dis_size_) {
+            make_dis();
+            flow_.release();
+            dis_size_ = prev_grey.size();
+        }
         dis_->calc(prev_grey, curr_grey, flow_);
     } else
         cv::calcOpticalFlowFarneback(prev_grey, curr_grey, flow_, fb.pyr_scale, fb.levels,

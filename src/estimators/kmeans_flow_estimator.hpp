@@ -22,6 +22,7 @@ public:
     MotionEstimate estimate(const cv::Mat& prev_grey, const cv::Mat& curr_grey) override;
 
 private:
+    void make_dis();
     void sample_flow(const cv::Mat& prev_grey);
     /// Members of the winning cluster; `start` receives its motion, the
     /// starting point of the final fit.
@@ -39,6 +40,7 @@ private:
     std::vector<float> lk_error_;
     Correspondences lk_tracks_;
     cv::Ptr<cv::DISOpticalFlow> dis_;  ///< flow=dis and dis-fine only
+    cv::Size dis_size_;                ///< the frame size dis_ last ran on
     cv::Mat flow_, texture_;           // reused between frames: no per-frame allocation
     Correspondences samples_;
     cv::Mat compensated_, gap_data_, labels_;
