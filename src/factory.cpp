@@ -3,11 +3,15 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "camera_path/camera_paths.hpp"
 #include "estimators/anisotropy_estimator.hpp"
 #include "estimators/block_matching_estimator.hpp"
 #include "estimators/harris_estimator.hpp"
 #include "estimators/kmeans_flow_estimator.hpp"
 #include "estimators/phase_correlation_estimator.hpp"
+#include "plan/held_plan.hpp"
+#include "plan/smoothed_plan.hpp"
+#include "plan/zoom_smoother.hpp"
 #include "smoothing/kalman_smoother.hpp"
 #include "smoothing/moving_average_smoother.hpp"
 #include "smoothing/passthrough_smoother.hpp"
@@ -84,8 +88,32 @@ std::unique_ptr<TrajectorySmoother> make_smoother(const StabilizerConfig& config
     throw std::invalid_argument("unknown trajectory smoother");
 }
 
+// Tripod measures its path with the reference machinery and holds it.
+std::unique_ptr<CameraPath> make_camera_path(const StabilizerConfig& config) {
+    if (config.compensation == CompensationKind::Reference || config.tripod)
+        return std::make_unique<ReferencePath>(config);
+    return std::make_unique<FrameToFramePath>(config);
+}
+
+std::unique_ptr<PathPlanner> make_planner(const StabilizerConfig& config) {
+    if (config.tripod) return std::make_unique<HeldPlan>();
+    std::unique_ptr<ZoomSmoother> zoom;
+    if (config.motion_model == MotionModel::Similarity)
+        zoom = std::make_unique<ZoomSmoother>(make_smoother(config));
+    return std::make_unique<SmoothedPlan>(make_smoother(config), std::move(zoom));
+}
+
 std::unique_ptr<Compensator> make_compensator(const StabilizerConfig& /*config*/) {
     return std::make_unique<AffineCompensator>();
+}
+
+Stages make_stages(const StabilizerConfig& config) {
+    Stages s;
+    s.estimator = make_estimator(config);
+    s.camera_path = make_camera_path(config);
+    s.planner = make_planner(config);
+    s.compensator = make_compensator(config);
+    return s;
 }
 
 }  // namespace disstab

@@ -6,28 +6,14 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "disstab/factory.hpp"
 #include "io/transform_log.hpp"
-#include "warp/affine_compensator.hpp"
-#include "warp/correction_limits.hpp"
 #include "util/worker_pool.hpp"
+#include "warp/affine_compensator.hpp"
 
 namespace disstab {
 
-namespace {
-
-// motion-model=similarity smooths log(zoom) with a smoother built for
-// pixels: scaled to the displacement it causes at the frame corner.
-double zoom_lever_px(cv::Size size) { return 0.5 * std::hypot(size.width, size.height); }
-
-bool is_zoom_border(BorderKind kind) {
-    return kind == BorderKind::Crop || kind == BorderKind::AdaptiveZoom;
-}
-
-}  // namespace
-
-Stabilizer::Stabilizer(const StabilizerConfig& config, Logger log)
-    : config_(config), log_(std::move(log)) {
+Stabilizer::Stabilizer(const StabilizerConfig& config, Logger log, StageFactory stages)
+    : config_(config), log_(std::move(log)), make_stages_(std::move(stages)), correction_(config) {
     build();
     open_files();
 }
@@ -37,18 +23,16 @@ Stabilizer::~Stabilizer() = default;
 void Stabilizer::build() {
     if (!(config_.analysis_scale > 0.0 && config_.analysis_scale <= 1.0))
         throw std::invalid_argument("analysis scale must be in (0, 1]");
-    estimator_ = make_estimator(config_);
-    smoother_ = make_smoother(config_);
-    zoom_smoother_ =
-        config_.motion_model == MotionModel::Similarity ? make_smoother(config_) : nullptr;
-    compensator_ = make_compensator(config_);
+    stages_ = make_stages_(config_);
+    if (!stages_.estimator || !stages_.camera_path || !stages_.planner || !stages_.compensator)
+        throw std::invalid_argument("Stabilizer: the stage factory left a stage out");
     make_pool();
-    zoom_policy_.configure(config_.border, config_.limits);
+    correction_.configure(config_);
     input_.reset();
     warned_input_ = false;
     if (!config_.transform_input.empty())
         input_ = std::make_unique<TransformLog>(TransformLog::read(config_.transform_input));
-    reset();
+    restart();
 }
 
 // The stabilizer's own threads (config.threads, 0: one per core): its
@@ -71,16 +55,20 @@ void Stabilizer::open_files() {
     writer_path_ = config_.transform_output;
 }
 
+// A rebuild restarts the path, but the frames already pushed are finished
+// first, with the path and the settings they were pushed under, and stay
+// poppable: the caller loses nothing across a reconfiguration.
 void Stabilizer::configure(const StabilizerConfig& config) {
     const bool rebuild = needs_rebuild(config_, config);
+    if (rebuild) decide_planned();
     config_ = config;
     if (rebuild) {
         build();
-        log(LogLevel::Info, "configuration changed: estimator and smoother rebuilt, path reset");
+        log(LogLevel::Info, "configuration changed: estimator and planner rebuilt, path reset");
     } else {
-        smoother_->retune(config_);
-        if (zoom_smoother_) zoom_smoother_->retune(config_);
-        zoom_policy_.configure(config_.border, config_.limits);
+        stages_.camera_path->retune(config_);
+        stages_.planner->retune(config_);
+        correction_.configure(config_);
         make_pool();
     }
     open_files();
@@ -91,23 +79,24 @@ void Stabilizer::log(LogLevel level, const std::string& text) const {
 }
 
 void Stabilizer::reset() {
-    have_prev_ = false;
-    have_reference_ = false;
-    raw_path_ = {};
-    raw_zoom_ = 1.0;
-    pending_.clear();
-    ready_.clear();
-    renderer_.reset();
-    if (estimator_) estimator_->reset();
-    if (smoother_) smoother_->reset();
-    if (zoom_smoother_) zoom_smoother_->reset();
+    queue_.clear();
+    restart();
 }
 
-// Tripod and transform-input=correction decide every frame at once.
+// Everything but the decided results.
+void Stabilizer::restart() {
+    have_prev_ = false;
+    while (!queue_.empty() && !queue_.back().decided) queue_.pop_back();
+    renderer_.reset();
+    stages_.estimator->reset();
+    stages_.camera_path->restart();
+    stages_.planner->reset();
+}
+
+// transform-input=correction decides every frame at once.
 int Stabilizer::latency_frames() const {
-    if (input_ ? config_.transform_input_mode == TransformInputMode::Correction : config_.tripod)
-        return 0;
-    return smoother_->lookahead_frames();
+    if (input_ && config_.transform_input_mode == TransformInputMode::Correction) return 0;
+    return stages_.planner->lookahead_frames();
 }
 
 void Stabilizer::push(const cv::Mat& frame, LumaSource source, std::int64_t pts_ns) {
@@ -119,10 +108,14 @@ void Stabilizer::push(const cv::Mat& frame, LumaSource source, std::int64_t pts_
     result.index = pushed_++;
     result.pts_ns = pts_ns;
     result.size = frame.size();
-    if (input_) {
+    if (input_)
         push_from_file(result);
-        return;
-    }
+    else
+        push_analysed(result, frame, source);
+}
+
+// Motion source: the estimator, on the frame scaled to the analysis size.
+void Stabilizer::push_analysed(FrameResult& result, const cv::Mat& frame, LumaSource source) {
     const ScopedWorkerPool threads(pool_.get());
     // A fixed working resolution: the scale, capped so that the longer side
     // stays within analysis_max_px (estimation costs the same at 1080p as at
@@ -148,39 +141,34 @@ void Stabilizer::push(const cv::Mat& frame, LumaSource source, std::int64_t pts_
     } else {
         analysis_frame(frame, source, analysis_size);
         if (have_prev_ && prev_analysis_.size() == curr_analysis_.size()) {
-            advance_path(result, frame.size());
+            const cv::Size full = frame.size();
+            stages_.camera_path->advance(result, prev_analysis_, curr_analysis_,
+                                         [&](const cv::Mat& from, const cv::Mat& to) {
+                                             return estimate_full_res(from, to, full);
+                                         });
         } else if (have_prev_) {
             discontinuity();  // analysis size changed under us
         }
-        if ((config_.compensation == CompensationKind::Reference || config_.tripod) &&
-            (!have_reference_ || result.reanchored)) {
-            curr_analysis_.copyTo(reference_analysis_);
-            reference_path_ = raw_path_;
-            reference_zoom_ = raw_zoom_;
-            have_reference_ = true;
-            result.reanchored = true;
-        }
+        stages_.camera_path->offer_reference(result, curr_analysis_);
         std::swap(prev_analysis_, curr_analysis_);
         have_prev_ = true;
     }
-
-    result.raw_path = raw_path_;
-    result.raw_zoom = raw_zoom_;
-    if (config_.tripod) {
-        // No intended motion: the output holds the reference's view.
-        result.smoothed_path = have_reference_ ? reference_path_ : raw_path_;
-        result.smoothed_zoom = have_reference_ ? reference_zoom_ : raw_zoom_;
-        finish_result(result, true);
-        ready_.push_back(result);
-        return;
-    }
-    smoother_->push(raw_path_);
-    if (zoom_smoother_) zoom_smoother_->push({std::log(raw_zoom_) * zoom_lever_px(frame.size()), 0, 0});
-    pending_.push_back(result);
+    plan(result);
 }
 
-// transform-input: the file replaces the estimator (and, for Correction, the
-// smoother), de-normalised to this frame's size.
+// Camera path to planner: the frame waits in the queue for its plan.
+void Stabilizer::plan(FrameResult& result) {
+    const ZoomedTransform& raw = stages_.camera_path->raw();
+    result.raw_path = raw.rigid;
+    result.raw_zoom = raw.zoom;
+    if (result.reanchored) stages_.planner->reference_changed();
+    stages_.planner->push(raw, result.size);
+    queue_.push_back({result, false});
+}
+
+// Motion source, transform-input: the file replaces the estimator (and, for
+// Correction, the camera path and the planner), de-normalised to this
+// frame's size.
 void Stabilizer::push_from_file(FrameResult& result) {
     const TransformRecord* rec = input_->find(result.index, result.pts_ns);
     const bool correction_mode = config_.transform_input_mode == TransformInputMode::Correction;
@@ -192,13 +180,11 @@ void Stabilizer::push_from_file(FrameResult& result) {
             warned_input_ = true;
         }
         if (correction_mode) {
-            finish_result(result, true);
-            ready_.push_back(result);
+            correction_.decide(result);
+            queue_.push_back({result, true});
         } else {
             discontinuity();
-            result.raw_path = raw_path_;
-            smoother_->push(raw_path_);
-            pending_.push_back(result);
+            plan(result);
         }
         return;
     }
@@ -211,41 +197,15 @@ void Stabilizer::push_from_file(FrameResult& result) {
         result.raw_path = denormalised(rec->raw, size);
         result.smoothed_path = denormalised(rec->smoothed, size);
         result.correction = denormalised(rec->correction, size);
-        result.limited = limit_correction(result.correction, config_.limits);
-        result.zoom = is_zoom_border(config_.border.kind)
-                          ? zoom_policy_.next({result.correction, 1.0}, size)
-                          : rec->zoom;
-        ready_.push_back(result);
+        correction_.replay(result, rec->zoom);
+        queue_.push_back({result, true});
         return;
     }
-    // Resmooth: the file's raw path through this stabilizer's smoother. A
+    // Resmooth: the file's raw path through this stabilizer's planner. A
     // frame the writer did not analyse started a new path there.
     if (!rec->analysed) discontinuity();
-    raw_path_ = denormalised(rec->raw, size);
-    raw_zoom_ = 1.0;
-    result.raw_path = raw_path_;
-    smoother_->push(raw_path_);
-    pending_.push_back(result);
-}
-
-// The correction takes this frame from the raw path to the smoothed one:
-// smoothed o raw^-1, clamped by the limits, then the border zoom on top.
-void Stabilizer::finish_result(FrameResult& r, bool from_path) {
-    if (from_path) {
-        // Exactly the identity when the smoother kept the path (smoother=none):
-        // composing with the inverse would leave rounding residue of 1e-16.
-        const bool unchanged = r.smoothed_path.dx_px == r.raw_path.dx_px &&
-                               r.smoothed_path.dy_px == r.raw_path.dy_px &&
-                               r.smoothed_path.angle_rad == r.raw_path.angle_rad &&
-                               r.smoothed_zoom == r.raw_zoom;
-        const ZoomedTransform c =
-            unchanged ? ZoomedTransform{}
-                      : compose(ZoomedTransform{r.smoothed_path, r.smoothed_zoom}, inverse(r.raw_view()));
-        r.correction = c.rigid;
-        r.zoom = c.zoom;
-    }
-    r.limited = limit_correction(r.correction, config_.limits);
-    r.zoom *= zoom_policy_.next(r.applied(), r.size);
+    stages_.camera_path->set({denormalised(rec->raw, size), 1.0});
+    plan(result);
 }
 
 // Scale first, then convert colour: the conversion then runs on s^2 of the
@@ -269,7 +229,7 @@ void Stabilizer::analysis_frame(const cv::Mat& frame, LumaSource source, cv::Siz
 
 MotionEstimate Stabilizer::estimate_full_res(const cv::Mat& from, const cv::Mat& to,
                                              cv::Size full) const {
-    MotionEstimate e = estimator_->estimate(from, to);
+    MotionEstimate e = stages_.estimator->estimate(from, to);
     // Back to full-resolution pixels: per axis, since rounding makes the two
     // scale factors differ slightly.
     e.motion.dx_px *= double(full.width) / from.cols;
@@ -277,107 +237,52 @@ MotionEstimate Stabilizer::estimate_full_res(const cv::Mat& from, const cv::Mat&
     return e;
 }
 
-// Frame to frame, the path accumulates every estimate and so every error:
-// a random walk. Against a reference frame the error of frame n is that of
-// one estimate, until the reference is lost (too far, too weak) and the
-// current frame, reached frame to frame once, becomes the new anchor.
-void Stabilizer::advance_path(FrameResult& result, cv::Size full) {
-    result.analysed = true;
-    if ((config_.compensation == CompensationKind::Reference || config_.tripod) && have_reference_) {
-        const MotionEstimate to_ref = estimate_full_res(reference_analysis_, curr_analysis_, full);
-        const ReferenceOptions& ro = config_.reference;
-        const double reach = ro.max_offset_fraction * std::min(full.width, full.height);
-        const bool held = to_ref.ok && to_ref.confidence >= std::max(ro.min_confidence, config_.min_confidence) &&
-                          std::hypot(to_ref.motion.dx_px, to_ref.motion.dy_px) <= reach &&
-                          std::fabs(deg_from_rad(to_ref.motion.angle_rad)) <= ro.max_angle_deg;
-        if (held) {
-            const ZoomedTransform path = compose(ZoomedTransform{to_ref.motion, to_ref.scale},
-                                                 ZoomedTransform{reference_path_, reference_zoom_});
-            result.estimate = to_ref;
-            // report frame to frame
-            const ZoomedTransform step = compose(path, inverse(ZoomedTransform{raw_path_, raw_zoom_}));
-            result.estimate.motion = step.rigid;
-            result.estimate.scale = step.zoom;
-            raw_path_ = path.rigid;
-            raw_zoom_ = path.zoom;
-            return;
-        }
-        result.reanchored = true;
-    }
-    result.estimate = estimate_full_res(prev_analysis_, curr_analysis_, full);
-    trust_or_hold(result.estimate);
-    const ZoomedTransform path = compose(ZoomedTransform{result.estimate.motion, result.estimate.scale},
-                                         ZoomedTransform{raw_path_, raw_zoom_});
-    raw_path_ = path.rigid;
-    raw_zoom_ = path.zoom;
-}
-
-// An untrusted estimate (scene cut, flash, motion out of reach) becomes "no
-// motion": the path holds, so the picture does not swing by a bogus jump; the
-// confidence is kept for the application to see.
-void Stabilizer::trust_or_hold(MotionEstimate& e) const {
-    if (e.ok && e.confidence >= config_.min_confidence) return;
-    e.ok = false;
-    e.motion = {};
-    e.scale = 1.0;
-}
-
 void Stabilizer::discontinuity() {
-    finish_pending();
+    decide_planned();
     have_prev_ = false;
-    have_reference_ = false;
-    raw_path_ = {};
-    raw_zoom_ = 1.0;
-    smoother_->reset();
-    if (zoom_smoother_) zoom_smoother_->reset();
+    stages_.camera_path->restart();
+    stages_.planner->reset();
 }
 
-void Stabilizer::finish_pending() {
-    drain();
-    while (auto r = pop_from_smoother()) ready_.push_back(*r);
-    pending_.clear();  // none left unless the smoother lost some
+// Every frame waiting for the planner gets its plan now (the planner
+// drained): the path they had ends here.
+void Stabilizer::decide_planned() {
+    stages_.planner->drain();
+    for (Queued& q : queue_) {
+        if (q.decided) continue;
+        const std::optional<ZoomedTransform> planned = stages_.planner->pop();
+        if (!planned) break;
+        q.result.smoothed_path = planned->rigid;
+        q.result.smoothed_zoom = planned->zoom;
+        correction_.decide(q.result);
+        q.decided = true;
+    }
+    // none left unless the planner lost some
+    while (!queue_.empty() && !queue_.back().decided) queue_.pop_back();
 }
 
 std::optional<FrameResult> Stabilizer::pop() {
-    std::optional<FrameResult> r;
-    if (!ready_.empty()) {
-        r = ready_.front();
-        ready_.pop_front();
-    } else {
-        r = pop_from_smoother();
+    if (queue_.empty()) return std::nullopt;
+    Queued& front = queue_.front();
+    if (!front.decided) {
+        const std::optional<ZoomedTransform> planned = stages_.planner->pop();
+        if (!planned) return std::nullopt;
+        front.result.smoothed_path = planned->rigid;
+        front.result.smoothed_zoom = planned->zoom;
+        correction_.decide(front.result);
     }
-    if (r && writer_) writer_->write(*r);
+    FrameResult r = std::move(front.result);
+    queue_.pop_front();
+    if (writer_) writer_->write(r);
     return r;
 }
 
 void Stabilizer::render(const FrameResult& result, const std::vector<cv::Mat>& in,
                         std::vector<cv::Mat>& out, const std::vector<PlaneFormat>& planes) {
     const ScopedWorkerPool threads(pool_.get());
-    renderer_.render(*compensator_, config_.border.kind, result, in, out, result.size, planes);
+    renderer_.render(*stages_.compensator, config_.border.kind, result, in, out, result.size, planes);
 }
 
-std::optional<FrameResult> Stabilizer::pop_from_smoother() {
-    if (pending_.empty()) return std::nullopt;
-    std::optional<RigidTransform> smoothed = smoother_->pop_smoothed();
-    if (!smoothed) return std::nullopt;
-    FrameResult r = pending_.front();
-    pending_.pop_front();
-    r.smoothed_path = *smoothed;
-    r.smoothed_zoom = r.raw_zoom;
-    if (zoom_smoother_) {
-        if (const std::optional<RigidTransform> z = zoom_smoother_->pop_smoothed())
-            r.smoothed_zoom = std::exp(z->dx_px / zoom_lever_px(r.size));
-    }
-    // The raw path maps the first frame into this one, the smoothed path
-    // maps it to where the output should show it: the correction takes this
-    // frame to the output, smoothed o raw^-1.
-    finish_result(r, true);
-    return r;
-}
-
-void Stabilizer::drain() {
-    smoother_->drain();
-    if (zoom_smoother_) zoom_smoother_->drain();
-}
+void Stabilizer::drain() { stages_.planner->drain(); }
 
 }  // namespace disstab

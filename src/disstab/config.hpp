@@ -103,10 +103,10 @@ enum class FlowAggregation : int {
 /// The dense optical flow behind method=kmeans.
 enum class DenseFlowKind : int {
     Farneback = 0,  ///< cv::calcOpticalFlowFarneback, as in Rahmaniar (2021)
-    DIS = 1,        ///< cv::DISOpticalFlow (Kroeger et al. 2016), ultrafast preset: ~15x cheaper
-    /// DIS, ultrafast preset, down to pyramid level 1 instead of 2: about a
-    /// fifth of Farneback's cost and as accurate with a large moving object
-    /// (docs/accuracy.md), where the coarser DIS is not.
+    DIS = 1,        ///< cv::DISOpticalFlow (Kroeger et al. 2016), ultrafast preset: the cheapest (docs/performance.md)
+    /// DIS, ultrafast preset, down to pyramid level 1 instead of 2: cheaper
+    /// than Farneback (docs/performance.md) and as accurate with a large
+    /// moving object (docs/accuracy.md), where the coarser DIS is not.
     DISFine = 2,
 };
 
@@ -164,7 +164,7 @@ struct BlockMatchingOptions {
     int block_stride_px = 16;         ///< grid step; widened so that at most max_blocks are matched
     int max_blocks = 300;             ///< bounds the cost at large analysis sizes
     /// Search a half-resolution level (range/2) then refine +-2 at analysis
-    /// resolution; false: exhaustive search over the whole range (~4x slower).
+    /// resolution; false: exhaustive search over the whole range (slower).
     bool coarse_to_fine = true;
     double min_block_variance = 16.0; ///< grey levels^2: flatter blocks are not matched
     /// Mean squared gradient (grey levels / px)^2 along x and along y implied

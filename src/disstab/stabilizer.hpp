@@ -1,5 +1,9 @@
 // The facade the GStreamer element talks to: frames in, per-frame motion and
-// correction out, in push order, possibly some frames later.
+// correction out, in push order, possibly some frames later. It runs the
+// stages in the order the data flows (docs/architecture.md): motion source
+// (the estimator on analysis frames, or transform-file replay), camera path,
+// planner, correction policy, renderer; the factory builds them from the
+// configuration.
 #pragma once
 
 #include <deque>
@@ -11,15 +15,17 @@
 
 #include <opencv2/core.hpp>
 
+#include "disstab/camera_path.hpp"
 #include "disstab/compensator.hpp"
 #include "disstab/config.hpp"
+#include "disstab/correction_policy.hpp"
+#include "disstab/factory.hpp"
 #include "disstab/frame_result.hpp"
 #include "disstab/motion_estimate.hpp"
 #include "disstab/motion_estimator.hpp"
+#include "disstab/path_planner.hpp"
 #include "disstab/plane_format.hpp"
-#include "disstab/trajectory_smoother.hpp"
 #include "warp/frame_renderer.hpp"
-#include "warp/zoom_policy.hpp"
 
 namespace disstab {
 
@@ -39,11 +45,16 @@ enum class LumaSource {
 
 class Stabilizer {
 public:
-    explicit Stabilizer(const StabilizerConfig& config, Logger log = {});
+    /// stages: builds the stages for a configuration (at construction and
+    /// at every rebuild); make_stages() unless a test scripts one.
+    explicit Stabilizer(const StabilizerConfig& config, Logger log = {},
+                        StageFactory stages = make_stages);
     ~Stabilizer();
 
     /// Apply a new configuration at a frame boundary: retunes in place, or
-    /// rebuilds (and resets) when needs_rebuild() says so.
+    /// rebuilds when needs_rebuild() says so. A rebuild starts a new path;
+    /// frames pushed before it are finished with the old path and settings
+    /// and stay poppable, in order (nothing is dropped).
     void configure(const StabilizerConfig& config);
     const StabilizerConfig& config() const { return config_; }
 
@@ -52,8 +63,9 @@ public:
     /// transform file and matches transform_input records by timestamp.
     void push(const cv::Mat& frame, LumaSource source, std::int64_t pts_ns = -1);
 
-    /// The result for the oldest pushed frame once it is decided (and
-    /// written to the transform file, when there is one).
+    /// The result for the oldest pushed frame once it is decided. Each
+    /// result handed out is recorded in the transform file, when there is
+    /// one: the file has one line per output frame.
     std::optional<FrameResult> pop();
 
     /// Render the output frame of a popped result: every plane of `in`
@@ -78,50 +90,46 @@ public:
     /// Frames a result lags its push: what the element reports as latency.
     int latency_frames() const;
 
-    const Compensator& compensator() const { return *compensator_; }
+    const Compensator& compensator() const { return *stages_.compensator; }
 
 private:
-    void open_files();
-    void make_pool();
-    void push_from_file(FrameResult& result);
-    void finish_result(FrameResult& r, bool from_path);
+    /// A pushed frame; decided once its correction is known.
+    struct Queued {
+        FrameResult result;
+        bool decided = false;
+    };
+
     void build();
+    void restart();
+    void make_pool();
+    void open_files();
     void log(LogLevel level, const std::string& text) const;
-    void finish_pending();
+    void push_analysed(FrameResult& result, const cv::Mat& frame, LumaSource source);
+    void push_from_file(FrameResult& result);
+    void plan(FrameResult& result);
+    void decide_planned();
     void analysis_frame(const cv::Mat& frame, LumaSource source, cv::Size size);
     MotionEstimate estimate_full_res(const cv::Mat& from, const cv::Mat& to, cv::Size full) const;
-    void advance_path(FrameResult& result, cv::Size full);
-    void trust_or_hold(MotionEstimate& e) const;
-    std::optional<FrameResult> pop_from_smoother();
 
     StabilizerConfig config_;
     Logger log_;
-    std::unique_ptr<MotionEstimator> estimator_;
-    std::unique_ptr<TrajectorySmoother> smoother_;
-    std::unique_ptr<Compensator> compensator_;
-    /// motion-model=similarity: the log of the path's zoom, smoothed by a
-    /// second smoother of the same kind (in pixels at the frame corner).
-    std::unique_ptr<TrajectorySmoother> zoom_smoother_;
-    ZoomPolicy zoom_policy_;
+    StageFactory make_stages_;
+    Stages stages_;
+    CorrectionPolicy correction_;
     FrameRenderer renderer_;
     std::unique_ptr<WorkerPool> pool_;
     int pool_threads_ = -1;
     std::unique_ptr<TransformWriter> writer_;
     std::string writer_path_;
-    std::unique_ptr<TransformLog> input_;
+    std::unique_ptr<TransformLog> input_;  ///< transform-input: the motion source
     bool warned_input_ = false;
     cv::Mat prev_analysis_, curr_analysis_, scratch_;
-    cv::Mat reference_analysis_;       ///< compensation=reference: the anchor frame
-    RigidTransform reference_path_;    ///< raw path of the anchor frame
-    double reference_zoom_ = 1.0;
-    bool have_reference_ = false;
     bool have_prev_ = false;
     bool warned_small_ = false;
     std::uint64_t pushed_ = 0;
-    RigidTransform raw_path_;
-    double raw_zoom_ = 1.0;
-    std::deque<FrameResult> pending_;  ///< pushed, smoothed path not yet known
-    std::deque<FrameResult> ready_;    ///< finished by a discontinuity, not yet popped
+    /// Every pushed frame not yet popped, oldest first: the decided ones,
+    /// then those waiting for the planner.
+    std::deque<Queued> queue_;
 };
 
 }  // namespace disstab
