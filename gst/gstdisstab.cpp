@@ -93,7 +93,6 @@ struct GstDisstabState
 {
   std::unique_ptr<disstab::Stabilizer> stabilizer;
   std::deque<GstBuffer *> held;             /* frames awaiting a result, oldest first */
-  std::deque<disstab::FrameResult> ready;   /* results taken before a rebuild */
   disstab::FrameResult current;             /* the frame in transform_frame */
   GstDisstabFormat format;                  /* of the negotiated caps */
   /* gst_disstab_warp's plane views, kept so that a frame allocates nothing */
@@ -115,7 +114,6 @@ struct GstDisstabState
     for (GstBuffer *buf : held)
       gst_buffer_unref (buf);
     held.clear ();
-    ready.clear ();
   }
 };
 /* *INDENT-ON* */
@@ -216,16 +214,6 @@ gst_disstab_update_latency (GstDisstab * self)
         gst_event_new_reconfigure ());
 }
 
-/* A rebuild drops what the core holds: finish those frames first, with the
- * path they had. */
-static void
-gst_disstab_take_pending (GstDisstabState * state)
-{
-  state->stabilizer->drain ();
-  while (std::optional < disstab::FrameResult > r = state->stabilizer->pop ())
-    state->ready.push_back (std::move (*r));
-}
-
 /* Flush, or after a drain: what is still held is stale. */
 static void
 gst_disstab_forget (GstDisstab * self)
@@ -259,8 +247,7 @@ gst_disstab_apply_settings (GstDisstab * self)
     state->stabilizer =
         std::make_unique < disstab::Stabilizer > (config, make_logger (self));
   } else {
-    if (disstab::needs_rebuild (state->stabilizer->config (), config))
-      gst_disstab_take_pending (state);
+    /* a rebuild keeps the frames the core holds (finished with their path) */
     state->stabilizer->configure (config);
   }
   gst_disstab_update_latency (self);
@@ -333,12 +320,8 @@ gst_disstab_emit_ready_frame (GstDisstab * self, GstBuffer ** outbuf)
   std::optional < disstab::FrameResult > result;
   GstFlowReturn ret;
 
-  if (!state->ready.empty ()) {
-    result = std::move (state->ready.front ());
-    state->ready.pop_front ();
-  } else if (state->stabilizer) {
+  if (state->stabilizer)
     result = state->stabilizer->pop ();
-  }
   if (!result)
     return GST_FLOW_OK;
   if (state->held.empty ())
