@@ -24,3 +24,7 @@ method_accuracy = executable('method-accuracy', 'method_accuracy.cpp',
   dependencies : [disstab_core_dep], implicit_include_directories : false)
 benchmark('smoother-tradeoff', smoother_tradeoff, timeout : 600)
 benchmark('method-accuracy', method_accuracy, args : ['60'], timeout : 1200)
+# A live 1080p30 source through the element, dropped frames counted
+# (bench/run-performance.sh).
+bench_live = executable('bench-live', 'bench_live.cpp',
+  dependencies : [gst_dep], implicit_include_directories : false)

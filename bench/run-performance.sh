@@ -1,15 +1,21 @@
 #!/usr/bin/env bash
-# The speed table of docs/performance.md (issue 7), in one command:
-#   - element frames per second for every method (and every kmeans flow) at
+# The speed table of docs/performance.md (issues 7 and 14), in one command:
+#   - element frames per second for the default (method=kmeans, which is
+#     kmeans-flow=dis-fine), every method and every kmeans flow at
 #     640x480, 1280x720 and 1920x1080, one core (taskset -c 0, threads=1):
 #     raw I420 frames of a synthetic shaky scene with a moving object pushed
 #     from appsrc, disstab, fakesink sync=false;
 #   - the warp floor: the same element applying a recorded correction file
 #     (transform-input, no estimation) for a rigid and for a pure
-#     translation correction;
+#     translation correction, and the rigid one with border=crop and
+#     border=adaptive-zoom (the zoom is part of the same warp);
 #   - ffmpeg's deshake on the same raw frames (read from a file), one thread;
 #   - the speed-up of threads=2 over threads=1 on two cores;
-#   - the core breakdown of method=kmeans (bench/bench_kmeans.cpp).
+#   - the core breakdown of method=kmeans (bench/bench_kmeans.cpp);
+#   - the live check: a 1920x1080 30 fps videotestsrc is-live=true through
+#     the default element into a clock-synced fakesink with QoS, one core,
+#     600 frames, frames dropped counted (bench/bench_live.cpp), for the
+#     default pattern (smpte) and for snow (texture everywhere).
 #
 #   bench/run-performance.sh [frames]        (BUILD=build-dir, default build;
 #                                             REPEAT=n best of n runs, default 2)
@@ -20,16 +26,17 @@ frames=${1:-200}
 write=${2:-}
 build=${BUILD:-build}
 [ -d "$build" ] || meson setup "$build" --buildtype=release
-ninja -C "$build" bench/bench-element bench/bench-kmeans gst/libgstdisstab.so >/dev/null
+ninja -C "$build" bench/bench-element bench/bench-kmeans bench/bench-live gst/libgstdisstab.so >/dev/null
 export GST_PLUGIN_PATH="$PWD/$build/gst"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 sizes=(640x480 1280x720 1920x1080)
 # label|method|extra properties
-variants=("kmeans|kmeans|"
+variants=("kmeans (default: kmeans-flow=dis-fine)|kmeans|"
+          "kmeans kmeans-flow=farneback|kmeans|kmeans-flow=farneback"
           "kmeans kmeans-flow=dis|kmeans|kmeans-flow=dis"
-          "kmeans kmeans-flow=dis-fine|kmeans|kmeans-flow=dis-fine"
           "block|block|" "phase|phase|" "harris|harris|" "anisotropy|anisotropy|")
+default="kmeans (default: kmeans-flow=dis-fine)"
 
 # fps CPUS SIZE METHOD EXTRA -> "cpu_fps wall_fps", each the best of $repeat
 # runs (the least disturbed one on a shared machine)
@@ -50,7 +57,7 @@ wall() { echo "${1#* }"; }
 cell() { echo "$(cpu "$1") ($(wall "$1"))"; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "-" }'; }
 
-declare -A F
+declare -A F L
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 start=$(date -u +%H:%M)
 for size in "${sizes[@]}"; do
@@ -63,6 +70,8 @@ for size in "${sizes[@]}"; do
   "$build/bench/bench-element" --size "$size" --frames "$frames" --method kmeans \
     --extra "threads=1 transform-file=$tmp/rigid.csv" >/dev/null
   F[floor,$size]=$(fps 0 "$size" kmeans "threads=1 transform-input=$tmp/rigid.csv")
+  F[floor-crop,$size]=$(fps 0 "$size" kmeans "threads=1 border=crop transform-input=$tmp/rigid.csv")
+  F[floor-zoom,$size]=$(fps 0 "$size" kmeans "threads=1 border=adaptive-zoom transform-input=$tmp/rigid.csv")
   "$build/bench/bench-element" --size "$size" --frames "$frames" --method kmeans \
     --extra "threads=1 motion-model=translation transform-file=$tmp/shift.csv" >/dev/null
   F[floor-t,$size]=$(fps 0 "$size" kmeans "threads=1 transform-input=$tmp/shift.csv")
@@ -82,11 +91,16 @@ for size in "${sizes[@]}"; do
   F[deshake,$size]="$best_c $best_w"
   rm -f "$tmp/raw.yuv"
   # two threads on two cores against one thread on the same two cores
-  for m in "kmeans|" "kmeans-dis|kmeans-flow=dis" "block|"; do
+  for m in "kmeans|" "block|"; do
     IFS='|' read -r key extra <<<"$m"
-    F[t1-$key,$size]=$(fps 0,1 "$size" "${key%-dis}" "threads=1 $extra")
-    F[t2-$key,$size]=$(fps 0,1 "$size" "${key%-dis}" "threads=2 $extra")
+    F[t1-$key,$size]=$(fps 0,1 "$size" "$key" "threads=1 $extra")
+    F[t2-$key,$size]=$(fps 0,1 "$size" "$key" "threads=2 $extra")
   done
+done
+# the live check: one core, the element with its defaults
+live_frames=${LIVE_FRAMES:-600}
+for pattern in smpte snow; do
+  L[$pattern]=$(taskset -c 0 "$build/bench/bench-live" --size 1920x1080 --fps 30 --frames "$live_frames" --pattern "$pattern")
 done
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 
@@ -111,6 +125,8 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
     echo "| \`method=$label\` | $(cell "${F[$label,${sizes[0]}]}") | $(cell "${F[$label,${sizes[1]}]}") | $(cell "${F[$label,${sizes[2]}]}") |"
   done
   echo "| warp floor, rigid correction (transform-input) | $(cell "${F[floor,${sizes[0]}]}") | $(cell "${F[floor,${sizes[1]}]}") | $(cell "${F[floor,${sizes[2]}]}") |"
+  echo "| warp floor, rigid correction, border=crop | $(cell "${F[floor-crop,${sizes[0]}]}") | $(cell "${F[floor-crop,${sizes[1]}]}") | $(cell "${F[floor-crop,${sizes[2]}]}") |"
+  echo "| warp floor, rigid correction, border=adaptive-zoom | $(cell "${F[floor-zoom,${sizes[0]}]}") | $(cell "${F[floor-zoom,${sizes[1]}]}") | $(cell "${F[floor-zoom,${sizes[2]}]}") |"
   echo "| warp floor, translation correction | $(cell "${F[floor-t,${sizes[0]}]}") | $(cell "${F[floor-t,${sizes[1]}]}") | $(cell "${F[floor-t,${sizes[2]}]}") |"
   echo "| ffmpeg \`-vf deshake\`, \`-threads 1\` | $(cell "${F[deshake,${sizes[0]}]}") | $(cell "${F[deshake,${sizes[1]}]}") | $(cell "${F[deshake,${sizes[2]}]}") |"
   echo
@@ -124,7 +140,13 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
     for s in "${sizes[@]}"; do row="$row $(ratio "$(cpu "${F[$label,$s]}")" "$(cpu "${F[deshake,$s]}")")x |"; done
     echo "$row"
   done
-  for label in block "kmeans kmeans-flow=dis" "kmeans kmeans-flow=dis-fine" kmeans; do
+  for label in "floor-crop" "floor-zoom"; do
+    row="| cost of the rigid floor with \`border=${label#floor-}\` / without |"
+    [ "$label" = floor-zoom ] && row="| cost of the rigid floor with \`border=adaptive-zoom\` / without |"
+    for s in "${sizes[@]}"; do row="$row $(ratio "$(cpu "${F[floor,$s]}")" "$(cpu "${F[$label,$s]}")")x |"; done
+    echo "$row"
+  done
+  for label in block "kmeans kmeans-flow=dis" "$default" "kmeans kmeans-flow=farneback"; do
     row="| cost of \`$label\` / cost of the rigid floor |"
     for s in "${sizes[@]}"; do row="$row $(ratio "$(cpu "${F[floor,$s]}")" "$(cpu "${F[$label,$s]}")")x |"; done
     echo "$row"
@@ -134,10 +156,27 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
   echo
   echo "| method | resolution | threads=1 fps | threads=2 fps | speed-up |"
   echo "|---|---|---|---|---|"
-  for key in kmeans kmeans-dis block; do
+  for key in kmeans block; do
     for s in "${sizes[@]}"; do
       echo "| $key | $s | $(wall "${F[t1-$key,$s]}") | $(wall "${F[t2-$key,$s]}") | $(ratio "$(wall "${F[t2-$key,$s]}")" "$(wall "${F[t1-$key,$s]}")")x |"
     done
+  done
+  echo
+  echo "### Live: 1920x1080 at 30 fps, is-live source, default element, one core"
+  echo
+  echo "\`taskset -c 0 $build/bench/bench-live --size 1920x1080 --fps 30 --frames $live_frames --pattern P\`:"
+  echo "videotestsrc is-live=true ! disstab (defaults) ! fakesink sync=true qos=true. Dropped: frames the"
+  echo "source produced that never left the element (QoS drops) plus the sink's own drops. CPU ms per"
+  echo "frame: the whole process's CPU time (source, element, sink) over the frames produced, against the"
+  echo "33.3 ms a frame may take: the room left on the core, which other load on the machine does not"
+  echo "change (the drops it does)."
+  echo
+  echo "| pattern | frames | out of the element | dropped in the element | dropped by the sink | QoS messages | worst lateness ms | CPU ms per frame |"
+  echo "|---|---|---|---|---|---|---|---|"
+  for pattern in smpte snow; do
+    l=${L[$pattern]}
+    get() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<"$l"; }
+    echo "| $pattern | $(get frames) | $(get element_out) | $(get dropped_in_element) | $(get sink_dropped) | $(get qos_messages) | $(get worst_lateness_ms) | $(get cpu_ms_per_frame) |"
   done
   echo
   echo "### Core breakdown, method=kmeans (\`taskset -c 0 $build/bench/bench-kmeans 120\`)"
