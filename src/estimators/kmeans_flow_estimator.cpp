@@ -89,11 +89,11 @@ std::vector<int> KMeansFlowEstimator::largest_cluster(const RigidTransform& glob
                                                       const cv::Point2d& centre,
                                                       RigidTransform& start) {
     const int n = int(samples_.size());
-    const RigidTransform rotation_only{0, 0, global.angle_rad};
+    const RigidMapping rotation_only(RigidTransform{0, 0, global.angle_rad}, centre);
     compensated_.create(n, 2, CV_32F);
     for (int i = 0; i < n; ++i) {
         const cv::Point2d p = samples_.points[i];
-        const cv::Point2d rotational = apply(rotation_only, p, centre) - p;
+        const cv::Point2d rotational = rotation_only(p) - p;
         compensated_.at<float>(i, 0) = float(samples_.flows[i].x - rotational.x);
         compensated_.at<float>(i, 1) = float(samples_.flows[i].y - rotational.y);
     }
@@ -146,17 +146,16 @@ std::vector<int> KMeansFlowEstimator::largest_cluster(const RigidTransform& glob
         if (int(clusters[c].size()) < 3) continue;
         const RigidTransform t = fit_rigid_robust(samples_, centre, global, clusters[c], 3, 0.25,
                                                   1e9, options_.fit_rotation);
-        int support = 0;
+        const RigidMapping map(t, centre);
+        inliers_.clear();
         for (int i = 0; i < n; ++i)
-            if (rigid_residual(samples_, i, t, centre) < options_.inlier_threshold_px) ++support;
+            if (map.residual(samples_, i) < options_.inlier_threshold_px) inliers_.push_back(i);
+        const int support = int(inliers_.size());
         if (support > best_support) {
             best_support = support;
             best = c;
             start = t;
-            members.clear();
-            for (int i = 0; i < n; ++i)
-                if (rigid_residual(samples_, i, t, centre) < options_.inlier_threshold_px)
-                    members.push_back(i);
+            members = inliers_;
         }
     }
     if (int(members.size()) < 3) members = clusters[best];
@@ -177,10 +176,11 @@ RigidTransform KMeansFlowEstimator::refine_with_lk(const cv::Mat& prev, const cv
     const int stride = std::max(1, int(members.size()) / max_points);
     lk_prev_.clear();
     lk_next_.clear();
+    const RigidMapping map(motion, centre);
     for (std::size_t k = 0; k < members.size(); k += stride) {
         const cv::Point2d p = samples_.points[members[k]];
         lk_prev_.emplace_back(float(p.x), float(p.y));
-        const cv::Point2d q = apply(motion, p, centre);
+        const cv::Point2d q = map(p);
         lk_next_.emplace_back(float(q.x), float(q.y));
     }
     if (lk_prev_.size() < 8) return motion;
@@ -248,10 +248,10 @@ MotionEstimate KMeansFlowEstimator::estimate(const cv::Mat& prev_grey, const cv:
     last_clusters_ = 0;
     switch (options_.aggregation) {
     case FlowAggregation::Median: {
-        const RigidTransform rotation_only{0, 0, global.angle_rad};
+        const RigidMapping rotation_only(RigidTransform{0, 0, global.angle_rad}, centre);
         for (int i = 0; i < n; ++i) {
             const cv::Point2d p = samples_.points[i];
-            const cv::Point2d rotational = apply(rotation_only, p, centre) - p;
+            const cv::Point2d rotational = rotation_only(p) - p;
             fx[i] = samples_.flows[i].x - rotational.x;
             fy[i] = samples_.flows[i].y - rotational.y;
         }
@@ -274,8 +274,9 @@ MotionEstimate KMeansFlowEstimator::estimate(const cv::Mat& prev_grey, const cv:
     }
 
     int support = 0;
+    const RigidMapping map(motion, centre);
     for (int i = 0; i < n; ++i)
-        if (rigid_residual(samples_, i, motion, centre) < options_.inlier_threshold_px) ++support;
+        if (map.residual(samples_, i) < options_.inlier_threshold_px) ++support;
 
     result.motion = motion;
     result.ok = support >= options_.min_support;

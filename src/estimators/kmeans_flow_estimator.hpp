@@ -44,6 +44,7 @@ private:
     cv::Mat flow_, texture_;           // reused between frames: no per-frame allocation
     Correspondences samples_;
     cv::Mat compensated_, gap_data_, labels_;
+    std::vector<int> inliers_;  // largest_cluster: the samples a cluster's motion explains
     int last_clusters_ = 0;
 };
 

@@ -44,10 +44,17 @@ RigidTransform fit_rigid_least_squares(const Correspondences& c, const cv::Point
     return {mq.x - rotated_mean.x, mq.y - rotated_mean.y, theta};
 }
 
+RigidMapping::RigidMapping(const RigidTransform& t, const cv::Point2d& centre)
+    : t_(t), centre_(centre), cs_(std::cos(t.angle_rad)), sn_(std::sin(t.angle_rad)) {}
+
+double RigidMapping::residual(const Correspondences& c, int i) const {
+    const cv::Point2d d = c.points[i] + c.flows[i] - (*this)(c.points[i]);
+    return std::hypot(d.x, d.y);
+}
+
 double rigid_residual(const Correspondences& c, int i, const RigidTransform& t,
                       const cv::Point2d& centre) {
-    const cv::Point2d d = c.points[i] + c.flows[i] - apply(t, c.points[i], centre);
-    return std::hypot(d.x, d.y);
+    return RigidMapping(t, centre).residual(c, i);
 }
 
 double median_of(std::vector<double> values) {
@@ -72,7 +79,8 @@ RigidTransform fit_rigid_robust(const Correspondences& c, const cv::Point2d& cen
     std::vector<double> weights(c.size(), 0.0);
     std::vector<double> residuals(n);
     for (int it = 0; it < iterations; ++it) {
-        for (std::size_t k = 0; k < n; ++k) residuals[k] = rigid_residual(c, at(k), t, centre);
+        const RigidMapping map(t, centre);
+        for (std::size_t k = 0; k < n; ++k) residuals[k] = map.residual(c, at(k));
         // 1.4826 * MAD estimates sigma for Gaussian residuals; 4.685 sigma is
         // Tukey's cut-off for 95% efficiency.
         const double sigma =

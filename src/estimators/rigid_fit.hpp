@@ -44,6 +44,28 @@ RigidTransform fit_rigid_robust(const Correspondences& c, const cv::Point2d& cen
 double rigid_residual(const Correspondences& c, int i, const RigidTransform& t,
                       const cv::Point2d& centre);
 
+/// A rigid transform about a centre with the cosine and sine of its angle
+/// computed once: apply(t, p, centre) and rigid_residual() over thousands
+/// of points without a sin and cos per point (callgrind: 2-3 M
+/// instructions per kmeans frame). The arithmetic is apply()'s, so the
+/// values are the same to the bit.
+class RigidMapping {
+public:
+    RigidMapping(const RigidTransform& t, const cv::Point2d& centre);
+    /// apply(t, p, centre)
+    cv::Point2d operator()(const cv::Point2d& p) const {
+        const cv::Point2d d = p - centre_;
+        return {cs_ * d.x - sn_ * d.y + centre_.x + t_.dx_px, sn_ * d.x + cs_ * d.y + centre_.y + t_.dy_px};
+    }
+    /// rigid_residual(c, i, t, centre)
+    double residual(const Correspondences& c, int i) const;
+
+private:
+    RigidTransform t_;
+    cv::Point2d centre_;
+    double cs_, sn_;
+};
+
 /// Median of a copy of values (empty: 0).
 double median_of(std::vector<double> values);
 
