@@ -5,7 +5,8 @@
 
 disstab-shake: deterministic for a seed; truth.csv has disstab-make-sample's
 columns, one row per frame, motion columns consistent with the poses, the
-intended path of the preset, the vibration at its frequency, no borders
+intended path of the preset, the vibration at its frequency, the hard presets
+(whip pan, 10 fps with a shutter, a textured object on a plain background), no borders
 (least spare margin >= 0); y4m output is well formed; an image input gets the
 zoom it needs and a too-small --zoom is refused; bad arguments fail.
 videostab-runner: stabilizes a short clip into as many frames.
@@ -111,6 +112,44 @@ def main():
             check(abs(peak - 8.5) < 1.0, f"shake spectrum peaks near 8.5 Hz ({peak:.2f} Hz)")
         except ImportError:
             print("skip vibration spectrum (no numpy)")
+
+        # The hard presets of issue 12 (160x120: amplitudes scale by 1/4).
+        p = run([shake, "--synthetic", "--profile", "whip-pan", "--frames", "90", "--size",
+                 f"{w}x{h}", "--out", j("wp.avi"), "--truth", j("wp.csv"), "--meta", j("wp.json")])
+        if p.returncode == 0:
+            _, wp = read_truth(j("wp.csv"))
+            steps = [wp[i]["intended_x"] - wp[i - 1]["intended_x"] for i in range(1, len(wp))]
+            check(all(abs(v) < 1e-9 for v in steps[:59]), "whip-pan: still until frame 60")
+            check(abs(max(steps) - 6.0) < 1e-4, f"whip-pan: peaks at 24/4 px/frame ({max(steps):.3f})")
+            check(abs(wp[-1]["intended_x"] - wp[80]["intended_x"]) < 1e-9,
+                  "whip-pan: stops after 16 frames")
+        else:
+            check(False, "whip-pan runs")
+        p = run([shake, "--synthetic", "--profile", "extreme-shake", "--frames", "30", "--size",
+                 f"{w}x{h}", "--out", j("es.avi"), "--truth", j("es.csv"), "--meta", j("es.json")])
+        if p.returncode == 0:
+            m = json.load(open(j("es.json")))
+            check(m["fps"] == 10 and m["shutter"] == 0.5, "extreme-shake: 10 fps, half-frame shutter")
+        else:
+            check(False, "extreme-shake runs")
+        p = run([shake, "--synthetic", "--profile", "large-object-plain", "--frames", "3", "--size",
+                 f"{w}x{h}", "--grey", "--out", j("lo.y4m"), "--truth", j("lo.csv")])
+        if p.returncode == 0:
+            def luma(path):
+                data = open(path, "rb").read()
+                first = data.index(b"FRAME\n") + 6
+                return data[first:first + w * h]
+            y = luma(j("lo.y4m"))
+            edge = [y[r * w + c] for r in range(h) for c in range(w)
+                    if r < 0.08 * h or r >= 0.92 * h or c < 0.08 * w or c >= 0.92 * w]
+            middle = [y[r * w + c] for r in range(int(0.4 * h), int(0.6 * h))
+                      for c in range(int(0.4 * w), int(0.6 * w))]
+            sd = lambda v: (sum((x - sum(v) / len(v)) ** 2 for x in v) / len(v)) ** 0.5
+            check(sd(edge) < 6 and sd(middle) > 4 * sd(edge),
+                  f"large-object-plain: plain edges (sd {sd(edge):.1f}), textured object "
+                  f"(sd {sd(middle):.1f})")
+        else:
+            check(False, "large-object-plain runs")
 
         # y4m: header plus N frames of 4:2:0.
         p = run([shake, "--synthetic", "--profile", "strong-shake", "--frames", "5",
