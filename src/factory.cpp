@@ -15,6 +15,7 @@
 #include "smoothing/kalman_smoother.hpp"
 #include "smoothing/moving_average_smoother.hpp"
 #include "smoothing/passthrough_smoother.hpp"
+#include "trust/border_and_consistency_check.hpp"
 #include "warp/affine_compensator.hpp"
 
 namespace disstab {
@@ -88,6 +89,10 @@ std::unique_ptr<TrajectorySmoother> make_smoother(const StabilizerConfig& config
     throw std::invalid_argument("unknown trajectory smoother");
 }
 
+std::unique_ptr<EstimateCheck> make_estimate_check(const StabilizerConfig& config) {
+    return std::make_unique<BorderAndConsistencyCheck>(config);
+}
+
 // Tripod measures its path with the reference machinery and holds it.
 std::unique_ptr<CameraPath> make_camera_path(const StabilizerConfig& config) {
     if (config.compensation == CompensationKind::Reference || config.tripod)
@@ -110,6 +115,7 @@ std::unique_ptr<Compensator> make_compensator(const StabilizerConfig& /*config*/
 Stages make_stages(const StabilizerConfig& config) {
     Stages s;
     s.estimator = make_estimator(config);
+    s.check = make_estimate_check(config);
     s.camera_path = make_camera_path(config);
     s.planner = make_planner(config);
     s.compensator = make_compensator(config);

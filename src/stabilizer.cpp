@@ -24,7 +24,7 @@ void Stabilizer::build() {
     if (!(config_.analysis_scale > 0.0 && config_.analysis_scale <= 1.0))
         throw std::invalid_argument("analysis scale must be in (0, 1]");
     stages_ = make_stages_(config_);
-    if (!stages_.estimator || !stages_.camera_path || !stages_.planner || !stages_.compensator)
+    if (!stages_.estimator || !stages_.check || !stages_.camera_path || !stages_.planner || !stages_.compensator)
         throw std::invalid_argument("Stabilizer: the stage factory left a stage out");
     make_pool();
     correction_.configure(config_);
@@ -66,6 +66,7 @@ void Stabilizer::configure(const StabilizerConfig& config) {
         build();
         log(LogLevel::Info, "configuration changed: estimator and planner rebuilt, path reset");
     } else {
+        stages_.check->retune(config_);
         stages_.camera_path->retune(config_);
         stages_.planner->retune(config_);
         correction_.configure(config_);
@@ -89,6 +90,7 @@ void Stabilizer::restart() {
     while (!queue_.empty() && !queue_.back().decided) queue_.pop_back();
     renderer_.reset();
     stages_.estimator->reset();
+    stages_.check->restart();
     stages_.camera_path->restart();
     stages_.planner->reset();
 }
@@ -142,10 +144,16 @@ void Stabilizer::push_analysed(FrameResult& result, const cv::Mat& frame, LumaSo
         analysis_frame(frame, source, analysis_size);
         if (have_prev_ && prev_analysis_.size() == curr_analysis_.size()) {
             const cv::Size full = frame.size();
+            // Every measurement passes the estimate check before the path
+            // takes it; a pair that is not prev -> curr is against a
+            // reference frame.
             stages_.camera_path->advance(result, prev_analysis_, curr_analysis_,
                                          [&](const cv::Mat& from, const cv::Mat& to) {
-                                             return estimate_full_res(from, to, full);
+                                             return stages_.check->check(
+                                                 from, to, estimate_full_res(from, to, full), full,
+                                                 from.data == prev_analysis_.data);
                                          });
+            result.correction_gain = stages_.check->correction_gain(result.estimate);
         } else if (have_prev_) {
             discontinuity();  // analysis size changed under us
         }
@@ -240,6 +248,7 @@ MotionEstimate Stabilizer::estimate_full_res(const cv::Mat& from, const cv::Mat&
 void Stabilizer::discontinuity() {
     decide_planned();
     have_prev_ = false;
+    stages_.check->restart();
     stages_.camera_path->restart();
     stages_.planner->reset();
 }

@@ -1,5 +1,6 @@
 #include "disstab/correction_policy.hpp"
 
+#include "trust/correction_easing.hpp"
 #include "warp/correction_limits.hpp"
 
 namespace disstab {
@@ -26,7 +27,7 @@ void CorrectionPolicy::decide(FrameResult& r) {
                            r.smoothed_path.angle_rad == r.raw_path.angle_rad &&
                            r.smoothed_zoom == r.raw_zoom;
     const ZoomedTransform c = unchanged ? ZoomedTransform{} : compose(r.smoothed_view(), inverse(r.raw_view()));
-    r.correction = c.rigid;
+    r.correction = eased(c.rigid, r.correction_gain);
     r.zoom = c.zoom;
     r.limited = limit_correction(r.correction, limits_);
     r.zoom *= zoom_policy_.next(r.applied(), r.size);

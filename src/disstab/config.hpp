@@ -297,6 +297,59 @@ struct CorrectionLimits {
     double max_angle_deg = -1.0;
 };
 
+/// The frame's border as a check of every estimate (src/trust/border_probe.hpp).
+struct BorderProbeOptions {
+    bool enabled = true;
+    double ring_fraction = 0.09;  ///< thickness of the ring, of the smaller side
+    int min_patch_px = 12;        ///< ... at least (analysis pixels)
+    double min_stddev_grey = 1.0; ///< flatter patches have no say
+    double min_response = 0.03;   ///< weaker phase-correlation peaks have no say
+    double tolerance_px = 0.75;   ///< patches agree within this (analysis pixels)
+    int min_agreeing = 5;         ///< of the 8 patches, for the border to have a say
+    /// A residual this large (analysis px at the corners) means the estimate
+    /// followed something other than the border: the border's motion wins.
+    double override_px = 0.6;
+};
+
+/// How far each estimate is trusted over time (src/trust/motion_trust.hpp).
+struct MotionTrustOptions {
+    bool enabled = true;
+    /// An estimator confidence at or above this counts as fully trusted
+    /// when deciding which motion is the last trusted one (each method's
+    /// confidence is a share of agreeing vectors, discounted: 0.5 is a clear
+    /// majority).
+    double full_confidence = 0.5;
+    /// How far a motion may differ from the recent ones, in units of their
+    /// running spread, before it loses trust: a step of k spreads keeps
+    /// exp(-(k/this)^2 / 2) of the confidence.
+    double consistency_spreads = 3.0;
+    /// Floor of the spread, as a fraction of the frame diagonal: on a
+    /// steady camera the spread is tiny and every real motion would be an
+    /// outlier.
+    double min_spread_fraction = 0.004;
+    /// The spread before any step is seen (fraction of the diagonal).
+    double initial_spread_fraction = 0.02;
+    /// Running spread update per frame (exponential forgetting), with each
+    /// step clipped at spread_clip times the current spread.
+    double spread_rate = 0.15;
+    double spread_clip = 2.5;
+};
+
+/// Do no harm: the correction eases to zero while the confidence is low
+/// (src/trust/correction_easing.hpp).
+struct CorrectionEasingOptions {
+    bool enabled = true;
+    /// Frames of the running mean of the confidence the gain follows.
+    double memory_frames = 6.0;
+    /// Mean confidence at or below `low`: no correction; at or above
+    /// `high`: all of it; linear between. Real footage with a large moving
+    /// object stays above 0.15 with every method (docs/reliability.md).
+    double low = 0.05;
+    double high = 0.125;
+    /// Largest change of the gain per frame (1/frames from full to none).
+    double max_step = 0.1;
+};
+
 struct StabilizerConfig {
     MethodKind method = MethodKind::KMeans;
     SmootherKind smoother = SmootherKind::Kalman;
@@ -345,6 +398,9 @@ struct StabilizerConfig {
     HarrisOptions harris;
     AnisotropyOptions anisotropy;
     KalmanOptions kalman;
+    BorderProbeOptions border_probe;
+    MotionTrustOptions trust;
+    CorrectionEasingOptions easing;
 };
 
 /// True when changing from a to b needs a new estimator/smoother (and so a

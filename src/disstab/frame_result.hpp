@@ -29,6 +29,9 @@ struct FrameResult {
     double smoothed_zoom = 1.0;   ///< ... and its smoothed value
     bool reanchored = false;      ///< compensation=reference: this frame became the reference
     bool limited = false;         ///< the correction was clamped by the limits
+    /// Share of the correction applied (do no harm, src/trust/): 1 while
+    /// the estimates are trusted, eased towards 0 while they are not.
+    double correction_gain = 1.0;
 
     /// What the compensator applies: a point p of the input lands at
     /// apply(applied(), p, frame_centre(size)) in the output.

@@ -13,6 +13,7 @@ core_tests = [
   'kalman_smoother',
   'moving_average_smoother',
   'stabilizer',
+  'hard_scenes',
 ]
 
 foreach name : core_tests

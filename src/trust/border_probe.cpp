@@ -1,0 +1,101 @@
+#include "trust/border_probe.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "trust/motion_trust.hpp"
+
+namespace disstab {
+
+BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
+                                 const RigidTransform& motion) {
+    BorderVerdict v;
+    if (!options_.enabled) return v;
+    const cv::Size size = curr_grey.size();
+    const cv::Point2d c = frame_centre(size);
+    // The ring hugs the frame's edges, where a large object is least likely.
+    // The warped previous frame has no pixels there where the motion brought
+    // in what was outside it: those are filled with the patch's mean, flat,
+    // so they carry no structure that could correlate (with the frame edge
+    // they would, at the estimate's motion).
+    const int inset = 1;
+    const int t = std::max(options_.min_patch_px,
+                           int(std::lround(options_.ring_fraction * std::min(size.width, size.height))));
+    const int w = size.width - 2 * inset, h = size.height - 2 * inset;
+    if (w < 4 * t || h < 4 * t) return v;
+    const cv::Mat m(to_matrix(motion, c));
+    cv::warpAffine(prev_grey, warped_, m, size, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    if (valid_.size() != size) valid_.create(size, CV_8U);
+    valid_.setTo(255);
+    cv::warpAffine(valid_, valid_warped_, m, size, cv::INTER_NEAREST, cv::BORDER_CONSTANT);
+    const int x0 = inset, y0 = inset, xm = inset + w / 2, ym = inset + h / 2;
+    const cv::Rect patches[8] = {
+        {x0, y0, w / 2, t},         {xm, y0, w - w / 2, t},          // top
+        {x0, y0 + h - t, w / 2, t}, {xm, y0 + h - t, w - w / 2, t},  // bottom
+        {x0, y0 + t, t, h / 2 - t}, {x0, ym, t, h - h / 2 - t},      // left
+        {x0 + w - t, y0 + t, t, h / 2 - t}, {x0 + w - t, ym, t, h - h / 2 - t},  // right
+    };
+    shifts_.clear();
+    cv::Mat a, b;
+    for (const cv::Rect& r : patches) {
+        if (r.width < 8 || r.height < 8) continue;
+        cv::Scalar mean, dev;
+        cv::meanStdDev(curr_grey(r), mean, dev);
+        if (dev[0] < options_.min_stddev_grey) continue;
+        const cv::Mat valid = valid_warped_(r);
+        const int holes = r.area() - cv::countNonZero(valid);
+        if (holes * 2 > r.area()) continue;
+        warped_(r).convertTo(a, CV_32F);
+        if (holes > 0) a.setTo(cv::mean(a, valid), valid == 0);
+        curr_grey(r).convertTo(b, CV_32F);
+        // Zero mean: the window times a grey level of 170 is a bump that is
+        // the same in both patches, a peak at zero shift that outweighs a
+        // faint texture's.
+        a -= cv::mean(a)[0];
+        b -= cv::mean(b)[0];
+        cv::Mat win;
+        cv::createHanningWindow(win, r.size(), CV_32F);
+        double response = 0.0;
+        // warped(p) ~ curr(p + s): the border moved by s more than the estimate says.
+        const cv::Point2d s = cv::phaseCorrelate(a, b, win, &response);
+        if (!(response >= options_.min_response) || !std::isfinite(s.x) || !std::isfinite(s.y))
+            continue;
+        if (std::fabs(s.x) > 0.4 * r.width || std::fabs(s.y) > 0.4 * r.height) continue;
+        shifts_.points.emplace_back(r.x + 0.5 * (r.width - 1), r.y + 0.5 * (r.height - 1));
+        shifts_.flows.push_back(s);
+    }
+    v.usable = int(shifts_.size());
+    if (v.usable < options_.min_agreeing) return v;
+    // The residual the most patches agree on: every pair of patches
+    // proposes a rigid motion (a residual rotation shifts opposite sides of
+    // the ring in opposite directions), counted against all patches; the
+    // agreeing ones are then fitted together.
+    int best = -1;
+    std::vector<int> members;
+    std::vector<int> agree;
+    RigidTransform r;
+    for (int i = 0; i < v.usable; ++i) {
+        for (int j = i + 1; j < v.usable; ++j) {
+            const RigidTransform t = fit_rigid_least_squares(shifts_, c, {}, {i, j}, true);
+            agree.clear();
+            for (int k = 0; k < v.usable; ++k)
+                if (rigid_residual(shifts_, k, t, c) <= options_.tolerance_px) agree.push_back(k);
+            if (int(agree.size()) > best) {
+                best = int(agree.size());
+                members = agree;
+                r = t;
+            }
+        }
+    }
+    if (best < options_.min_agreeing) return v;
+    r = fit_rigid_least_squares(shifts_, c, {}, members, true);
+    v.agreeing = best;
+    v.has_say = true;
+    v.residual = r;
+    v.residual_px = corner_distance_px(r, {}, size);
+    return v;
+}
+
+}  // namespace disstab

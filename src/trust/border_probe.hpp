@@ -1,0 +1,46 @@
+// Which motion is the camera's, asked of the frame's border (issue 12).
+// A large object in front of the camera sits in the middle of the frame;
+// the background the camera moves over shows all around the edges, even
+// when it is nearly plain and gives an estimator few vectors. Every
+// method's estimate is checked against the border: the previous frame,
+// moved by the estimate, is phase-correlated with the current one on eight
+// patches of a ring along the edges. If the patches agree with each other
+// on a residual motion (the estimate followed something else), the border's
+// motion replaces the estimate; if the ring has no say (flat, or the
+// patches disagree), the estimate stands. Method-independent.
+#pragma once
+
+#include <optional>
+
+#include <opencv2/core.hpp>
+
+#include "disstab/config.hpp"
+#include "disstab/rigid_transform.hpp"
+#include "estimators/rigid_fit.hpp"
+
+namespace disstab {
+
+/// What the border said about an estimate.
+struct BorderVerdict {
+    bool has_say = false;     ///< enough patches agreed on one residual motion
+    int agreeing = 0;         ///< patches within the tolerance of that residual
+    int usable = 0;           ///< patches with texture and a peak
+    RigidTransform residual;  ///< border motion after the estimate, analysis px
+    double residual_px = 0.0; ///< its size at the frame corners
+};
+
+class BorderProbe {
+public:
+    explicit BorderProbe(const BorderProbeOptions& options = {}) : options_(options) {}
+
+    /// `motion` takes prev to curr (analysis pixels, about frame_centre).
+    BorderVerdict check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
+                        const RigidTransform& motion);
+
+private:
+    BorderProbeOptions options_;
+    cv::Mat warped_, valid_, valid_warped_;
+    Correspondences shifts_;
+};
+
+}  // namespace disstab
