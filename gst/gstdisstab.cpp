@@ -411,7 +411,7 @@ gst_disstab_analyse (GstDisstab * self, GstBuffer * buf)
      * frames keep theirs */
     if (gst_disstab_detect_gap (self, buf) || GST_BUFFER_IS_DISCONT (buf))
       state->stabilizer->discontinuity ();
-    state->stabilizer->push (gst_disstab_plane_view (state->format, &frame, 0),
+    state->stabilizer->push (gst_disstab_luma_view (state->format, &frame),
         state->format.luma,
         GST_BUFFER_PTS_IS_VALID (buf) ? (std::int64_t) GST_BUFFER_PTS (buf) :
         -1);
@@ -491,14 +491,11 @@ gst_disstab_warp (GstDisstabState * state, GstVideoFrame * in,
 {
   const GstDisstabFormat & format = state->format;
 
-  state->src_planes.resize (format.planes.size ());
-  state->dst_planes.resize (format.planes.size ());
-  for (guint p = 0; p < format.planes.size (); p++) {
-    state->src_planes[p] = gst_disstab_plane_view (format, in, p);
-    state->dst_planes[p] = gst_disstab_plane_view (format, out, p);
-  }
+  gst_disstab_format_load (format, in, state->src_planes, false);
+  gst_disstab_format_load (format, out, state->dst_planes, true);
   state->stabilizer->render (state->current, state->src_planes,
       state->dst_planes, format.plane_formats);
+  gst_disstab_format_store (format, state->dst_planes, out);
 }
 
 static GstFlowReturn

@@ -102,8 +102,7 @@ int Stabilizer::latency_frames() const {
 }
 
 void Stabilizer::push(const cv::Mat& frame, LumaSource source, std::int64_t pts_ns) {
-    const int expected = source == LumaSource::Grey ? CV_8UC1 : CV_8UC4;
-    if (frame.type() != expected || frame.empty())
+    if (frame.type() != luma_source_type(source) || frame.empty())
         throw std::invalid_argument("Stabilizer::push: frame type does not match its luma source");
 
     FrameResult result;
@@ -216,23 +215,9 @@ void Stabilizer::push_from_file(FrameResult& result) {
     plan(result);
 }
 
-// Scale first, then convert colour: the conversion then runs on s^2 of the
-// pixels. INTER_AREA averages, which also suppresses noise.
+// Scaled first, the luma taken after (src/luma_source.cpp).
 void Stabilizer::analysis_frame(const cv::Mat& frame, LumaSource source, cv::Size size) {
-    if (source == LumaSource::Grey) {
-        if (size == frame.size())
-            frame.copyTo(curr_analysis_);
-        else if (!area_downscale(frame, curr_analysis_, size))  // the same pixels, faster (x3, x4...)
-            cv::resize(frame, curr_analysis_, size, 0, 0, cv::INTER_AREA);
-        return;
-    }
-    const cv::Mat* colour = &frame;
-    if (size != frame.size()) {
-        cv::resize(frame, scratch_, size, 0, 0, cv::INTER_AREA);
-        colour = &scratch_;
-    }
-    cv::cvtColor(*colour, curr_analysis_,
-                 source == LumaSource::RGBA ? cv::COLOR_RGBA2GRAY : cv::COLOR_BGRA2GRAY);
+    luma_to_analysis(frame, source, size, curr_analysis_, scratch_);
 }
 
 MotionEstimate Stabilizer::estimate_full_res(const cv::Mat& from, const cv::Mat& to,

@@ -21,6 +21,7 @@
 #include "disstab/correction_policy.hpp"
 #include "disstab/factory.hpp"
 #include "disstab/frame_result.hpp"
+#include "disstab/luma_source.hpp"
 #include "disstab/motion_estimate.hpp"
 #include "disstab/motion_estimator.hpp"
 #include "disstab/path_planner.hpp"
@@ -35,13 +36,6 @@ class WorkerPool;
 
 enum class LogLevel { Debug, Info, Warning };
 using Logger = std::function<void(LogLevel, const std::string&)>;
-
-/// How to read luma from the frame passed to Stabilizer::push().
-enum class LumaSource {
-    Grey,  ///< CV_8UC1: luma plane of a YUV frame, or GRAY8
-    RGBA,  ///< CV_8UC4 with R, G, B at bytes 0, 1, 2 (RGBA, RGBx)
-    BGRA,  ///< CV_8UC4 with B, G, R at bytes 0, 1, 2 (BGRA, BGRx)
-};
 
 class Stabilizer {
 public:

@@ -78,3 +78,16 @@ test('element-threads', test_threads,
   env : element_env,
   suite : 'element',
   timeout : 300)
+
+# Issue 15: every format of the template through appsrc ! disstab ! appsink,
+# pixel-checked in every plane at its own depth.
+gstapp_dep = dependency('gstreamer-app-1.0', required : false)
+if gstapp_dep.found()
+  test_formats = executable('test_formats', 'test_formats.cpp',
+    dependencies : [gstcheck_dep, gst_dep, gstbase_dep, gstvideo_dep, gstapp_dep, opencv_dep])
+  test('element-formats', test_formats,
+    depends : gstdisstab,
+    env : element_env,
+    suite : 'element',
+    timeout : 300)
+endif

@@ -75,10 +75,10 @@ static Outcome run_pipeline(const std::string& launch) {
 // 1. Unsupported caps.
 
 static const char* const kUnsupported[] = {
-    "video/x-raw, format=YUY2, width=320, height=240, framerate=30/1",
-    "video/x-raw, format=GRAY16_LE, width=320, height=240, framerate=30/1",
-    "video/x-raw, format=I420_10LE, width=320, height=240, framerate=30/1",
-    "video/x-raw, format=RGB, width=320, height=240, framerate=30/1",
+    "video/x-raw, format=v210, width=320, height=240, framerate=30/1",
+    "video/x-raw, format=GRAY16_BE, width=320, height=240, framerate=30/1",
+    "video/x-raw, format=I420_12LE, width=320, height=240, framerate=30/1",
+    "video/x-raw, format=ARGB, width=320, height=240, framerate=30/1",
     "video/x-raw(memory:DMABuf), format=I420, width=320, height=240, framerate=30/1",
     "video/x-bayer, format=rggb, width=320, height=240, framerate=30/1",
     "image/jpeg, width=320, height=240, framerate=30/1",
@@ -111,15 +111,15 @@ GST_START_TEST(test_unsupported_caps_refused) {
 }
 GST_END_TEST;
 
-/// In a pipeline, linking a source that can only produce YUY2 fails, and
+/// In a pipeline, linking a source that can only produce v210 fails, and
 /// the error names the element and the caps it cannot handle.
 GST_START_TEST(test_unsupported_caps_pipeline_fails) {
     GError* err = nullptr;
     GstElement* p = gst_parse_launch(
-        "videotestsrc num-buffers=5 ! video/x-raw,format=YUY2,width=64,height=48 ! disstab name=d ! fakesink", &err);
-    fail_unless(err != nullptr, "YUY2 linked to disstab");
+        "videotestsrc num-buffers=5 ! video/x-raw,format=v210,width=64,height=48 ! disstab name=d ! fakesink", &err);
+    fail_unless(err != nullptr, "v210 linked to disstab");
     const std::string msg = err->message;
-    fail_unless(msg.find("d can't handle caps") != std::string::npos && msg.find("YUY2") != std::string::npos,
+    fail_unless(msg.find("d can't handle caps") != std::string::npos && msg.find("v210") != std::string::npos,
                 "unclear reason: '%s'", msg.c_str());
     g_error_free(err);
     if (p) gst_object_unref(p);
@@ -139,13 +139,13 @@ GST_START_TEST(test_renegotiate_to_unsupported) {
     std::vector<GstBuffer*> early = s.pull_all();
     fail_unless_equals_int(early.size(), 3);
     unref_all(early);
-    GstCaps* yuy2 = gst_caps_from_string("video/x-raw, format=YUY2, width=160, height=120, framerate=30/1");
-    gst_harness_push_event(s.harness(), gst_event_new_caps(yuy2));
-    gst_caps_unref(yuy2);
+    GstCaps* v210 = gst_caps_from_string("video/x-raw, format=v210, width=160, height=120, framerate=30/1");
+    gst_harness_push_event(s.harness(), gst_event_new_caps(v210));
+    gst_caps_unref(v210);
     GstPad* sink = gst_element_get_static_pad(s.element(), "sink");
     GstCaps* current = gst_pad_get_current_caps(sink);
     GstCaps* before = gst_video_info_to_caps(&info);
-    fail_unless(current && gst_caps_is_equal(current, before), "the sink pad took the YUY2 caps");
+    fail_unless(current && gst_caps_is_equal(current, before), "the sink pad took the v210 caps");
     gst_caps_unref(before);
     gst_caps_unref(current);
     gst_object_unref(sink);
