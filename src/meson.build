@@ -7,7 +7,7 @@ core_sources = files(
   'trust/correction_easing.cpp',
   'trust/border_and_consistency_check.cpp',
   'stabilizer.cpp',
-  'luma_source.cpp',
+  'frame/luma_source.cpp',
   'estimators/rigid_fit.cpp',
   'estimators/gap_statistic.cpp',
   'estimators/kmeans_2d.cpp',

@@ -4,7 +4,8 @@
 // the format's own layout at its own depth by a writer that knows nothing
 // but GstVideoFormatInfo. With tripod=true every output frame must be the
 // first frame again: each component is compared, in its own plane and at
-// its own depth, with the first frame's, away from the uncovered border.
+// its own depth, with the first frame's, away from the uncovered border
+// (border=black named, so that no default zoom enters the comparison).
 // The input frames themselves differ from the first by far more than the
 // tolerance, so a warp that is wrong, or missing, fails.
 
@@ -196,7 +197,7 @@ GST_START_TEST(test_format_pixels) {
 
     GError* err = nullptr;
     GstElement* pipeline = gst_parse_launch(
-        "appsrc name=src format=time ! disstab tripod=true method=phase ! appsink name=sink sync=false", &err);
+        "appsrc name=src format=time ! disstab tripod=true method=phase border=black ! appsink name=sink sync=false", &err);
     fail_unless(pipeline && !err, "%s", err ? err->message : "");
     GstElement* src = gst_bin_get_by_name(GST_BIN(pipeline), "src");
     GstElement* sink = gst_bin_get_by_name(GST_BIN(pipeline), "sink");
