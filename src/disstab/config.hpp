@@ -144,8 +144,6 @@ struct KMeansFlowOptions {
     int lk_levels = 1;              ///< pyramid levels above the analysis frame (0: none)
     int dis_preset = 0;             ///< flow=dis/dis-fine: cv::DISOpticalFlow preset (0 ultrafast, 1 fast, 2 medium)
     int dis_finest_scale = -1;      ///< flow=dis/dis-fine: finest pyramid level (-1: the preset's for dis, 1 for dis-fine)
-    /// false: every fit is translation only (motion-model=translation).
-    bool fit_rotation = true;
     double inlier_threshold_px = 1.0;
     double min_texture = 4.0;       ///< minimum eigenvalue of the structure tensor (grey levels^2)
     int min_support = 12;           ///< fewer textured samples than this: no estimate
@@ -171,7 +169,6 @@ struct BlockMatchingOptions {
     /// by the MSE curvature at the match: below it the match slides along an
     /// edge (aperture problem) and the block is dropped.
     double min_texture = 4.0;
-    bool fit_rotation = true;         ///< robust rigid fit on block centres; false: median translation
     /// Blocks within this of the robust fit (or 3 sigma of its residuals, if
     /// more) enter the final weighted fit.
     double fit_threshold_px = 0.3;
@@ -181,7 +178,6 @@ struct BlockMatchingOptions {
 
 /// method=phase: see src/estimators/phase_correlation_estimator.hpp.
 struct PhaseCorrelationOptions {
-    bool fit_rotation = true;          ///< tile correlations + robust rigid fit; false: global translation
     int tiles_x = 4;                   ///< sub-windows across ...
     int tiles_y = 4;                   ///< ... and down, for the rotation
     int max_tile_px = 128;             ///< larger grid cells get a centred tile of this size (cost)
@@ -234,8 +230,6 @@ struct HarrisOptions {
     /// (floor of Tukey's cut-off; cap of the MSAC cost choosing its start).
     double fit_tolerance_px = 0.5;
     int hypotheses = 64;             ///< two-track RANSAC starts of the fit
-    /// false: the final fit is a translation (motion-model=translation).
-    bool fit_rotation = true;
     /// Report the fitted zoom in MotionEstimate::scale (motion-model=
     /// similarity); otherwise the similarity's rigid part is reported.
     bool report_scale = false;
@@ -257,9 +251,6 @@ struct AnisotropyOptions {
     double max_radial_cos = 0.9;     ///< rotation: vectors more radial than this are dropped
     double min_arm_px = 20.0;        ///< rotation: points closer to the pivot are dropped
     bool refine_robust = true;       ///< ours: Tukey rigid fit started from the deck's estimate
-    /// false: median translation and a translation-only refinement, no
-    /// pivots (motion-model=translation).
-    bool fit_rotation = true;
     int fit_iterations = 10;         ///< its reweightings
     double fit_tolerance_px = 0.5;   ///< floor of its Tukey cut-off: vectors further have no say
     double inlier_threshold_px = 1.0;
@@ -356,7 +347,8 @@ struct StabilizerConfig {
     CompensationKind compensation = CompensationKind::FrameToFrame;
     ReferenceOptions reference;
     CorrectionLimits limits;
-    /// Overrides the estimators' own fit_rotation / report_scale (factory).
+    /// Overrides harris's report_scale; translation keeps only the shift of
+    /// the method's fit (factory).
     MotionModel motion_model = MotionModel::Rigid;
     /// Lock the view to a reference frame: the reference machinery of
     /// compensation=reference measures the path, the smoother is bypassed,

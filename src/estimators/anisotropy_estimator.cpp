@@ -169,7 +169,6 @@ RigidTransform AnisotropyEstimator::median_and_pivot(cv::Size size) {
     }
     // Translation: the median U and the median V of the vectors.
     const cv::Point2d t(median_of(u), median_of(v));
-    if (!options_.fit_rotation) return {t.x, t.y, 0.0};  // motion-model=translation: no pivots
 
     // Rotation: what is left of each vector after the translation turns its
     // point about the rotation centre. The median vector is the motion near
@@ -253,7 +252,7 @@ MotionEstimate AnisotropyEstimator::estimate(const cv::Mat& prev_grey, const cv:
         // of fit_rigid_robust's default floor: vectors are good to ~0.1 px,
         // and an object a pixel off the background must not share the fit.
         motion = fit_rigid_robust(vectors_, centre, deck_motion_, {}, options_.fit_iterations,
-                                  options_.fit_tolerance_px / 4.685, 1e9, options_.fit_rotation);
+                                  options_.fit_tolerance_px / 4.685);
     }
 
     int support = 0;

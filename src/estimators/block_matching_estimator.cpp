@@ -238,34 +238,31 @@ MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey, const 
     // The deck's global motion vector: the median of the block vectors,
     // which ignores blocks on a moving object while they are a minority.
     const RigidTransform median_motion{median_of(fx), median_of(fy), 0.0};
-    RigidTransform motion = median_motion;
-    if (options_.fit_rotation) {
-        // Rotation: a robust fit from the median, then the deck's weighted
-        // fit (weights = match quality) on the blocks that agree with it.
-        // The scale of the Tukey fit is annealed: capped at 1 px first (the
-        // median is off by the rotation, several px at the corners, and by
-        // a moving object), then at 0.5 and 0.25 px, so that an object moving
-        // within ~2 px of the background is rejected, not averaged in.
-        RigidTransform robust = median_motion;
-        for (double cap_px : {1.0, 0.5, 0.25})
-            robust = fit_rigid_robust(correspondences_, centre, robust, {}, 5, 0.25, cap_px);
-        // Only blocks close to the robust fit enter the weighted one: blocks
-        // straddling the edge of a moving object match a compromise between
-        // the two motions, within a pixel of the background's, and bias it
-        // (0.1 px at full resolution with a 1 px threshold, measured). The
-        // floor is loosened where the matches themselves are noisier.
-        std::vector<double> residuals(n);
-        for (int i = 0; i < n; ++i)
-            residuals[i] = rigid_residual(correspondences_, i, robust, centre);
-        const double threshold =
-            std::max(options_.fit_threshold_px, 3.0 * 1.4826 * median_of(residuals));
-        std::vector<int> inliers;
-        for (int i = 0; i < n; ++i)
-            if (residuals[i] < threshold) inliers.push_back(i);
-        motion = int(inliers.size()) >= 3
-                     ? fit_rigid_least_squares(correspondences_, centre, weights, inliers)
-                     : robust;
-    }
+    // Rotation: a robust fit from the median, then the deck's weighted
+    // fit (weights = match quality) on the blocks that agree with it.
+    // The scale of the Tukey fit is annealed: capped at 1 px first (the
+    // median is off by the rotation, several px at the corners, and by
+    // a moving object), then at 0.5 and 0.25 px, so that an object moving
+    // within ~2 px of the background is rejected, not averaged in.
+    RigidTransform robust = median_motion;
+    for (double cap_px : {1.0, 0.5, 0.25})
+        robust = fit_rigid_robust(correspondences_, centre, robust, {}, 5, 0.25, cap_px);
+    // Only blocks close to the robust fit enter the weighted one: blocks
+    // straddling the edge of a moving object match a compromise between
+    // the two motions, within a pixel of the background's, and bias it
+    // (0.1 px at full resolution with a 1 px threshold, measured). The
+    // floor is loosened where the matches themselves are noisier.
+    std::vector<double> residuals(n);
+    for (int i = 0; i < n; ++i)
+        residuals[i] = rigid_residual(correspondences_, i, robust, centre);
+    const double threshold =
+        std::max(options_.fit_threshold_px, 3.0 * 1.4826 * median_of(residuals));
+    std::vector<int> inliers;
+    for (int i = 0; i < n; ++i)
+        if (residuals[i] < threshold) inliers.push_back(i);
+    const RigidTransform motion =
+        int(inliers.size()) >= 3 ? fit_rigid_least_squares(correspondences_, centre, weights, inliers)
+                                 : robust;
 
     int support = 0;
     for (int i = 0; i < n; ++i)

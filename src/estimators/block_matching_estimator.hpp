@@ -2,9 +2,9 @@
 // each textured block is searched for in the current frame over
 // -15..15 px by the mean squared error (MSE) criterion, its best integer
 // match refined to sub-pixel by a parabola through the MSE at +-1; the
-// global motion is the median of the block vectors, or a robust rigid fit on
-// block centres and their matches weighted by match quality (the deck's
-// weighted MSE). After "Digital Image Stabilization of Video", Mu, Boonmee,
+// global motion starts from the median of the block vectors and is a robust
+// rigid fit on block centres and their matches weighted by match quality
+// (the deck's weighted MSE). After "Digital Image Stabilization of Video", Mu, Boonmee,
 // Zhao and Zhang (course deck), with the changes described below and in
 // block_matching_estimator.cpp.
 //

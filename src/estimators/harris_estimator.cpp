@@ -66,10 +66,8 @@ double residual(const Correspondences& c, int i, const Similarity& s, const cv::
 // transformation parameters between two point patterns", PAMI 13(4), 1991,
 // in 2-D): rigid_fit's Procrustes with the scale left free. Fitting the
 // scale keeps a zoom from being absorbed into the rotation and translation.
-// translation_only: the weighted mean flow, angle 0 and scale 1 exactly
-// (motion-model=translation).
 Similarity fit_similarity(const Correspondences& c, const cv::Point2d& centre,
-                          const std::vector<double>& weights, bool translation_only = false) {
+                          const std::vector<double>& weights) {
     double sw = 0;
     cv::Point2d mp(0, 0), mq(0, 0);
     for (std::size_t i = 0; i < c.size(); ++i) {
@@ -80,11 +78,6 @@ Similarity fit_similarity(const Correspondences& c, const cv::Point2d& centre,
     if (!(sw > 0)) return {};
     mp *= 1.0 / sw;
     mq *= 1.0 / sw;
-    if (translation_only) {
-        Similarity t;
-        t.rigid = {mq.x - mp.x, mq.y - mp.y, 0.0};
-        return t;
-    }
     double sdot = 0, scross = 0, saa = 0;
     for (std::size_t i = 0; i < c.size(); ++i) {
         const cv::Point2d a = c.points[i] - mp;
@@ -111,10 +104,8 @@ Similarity fit_similarity(const Correspondences& c, const cv::Point2d& centre,
 // outside the cut-off, or the fit settles between the two (with the
 // similarity's zoom soaking up the difference on the object's side).
 Similarity fit_similarity_robust(const Correspondences& c, const cv::Point2d& centre,
-                                 const Similarity& initial, int iterations, double min_cutoff_px,
-                                 bool translation_only) {
+                                 const Similarity& initial, int iterations, double min_cutoff_px) {
     Similarity s = initial;
-    if (translation_only) s = {{s.rigid.dx_px, s.rigid.dy_px, 0.0}, 1.0};
     std::vector<double> weights(c.size()), residuals(c.size());
     for (int it = 0; it < iterations; ++it) {
         for (std::size_t i = 0; i < c.size(); ++i) residuals[i] = residual(c, int(i), s, centre);
@@ -126,7 +117,7 @@ Similarity fit_similarity_robust(const Correspondences& c, const cv::Point2d& ce
             total += weights[i];
         }
         if (!(total > 0)) break;
-        s = fit_similarity(c, centre, weights, translation_only);
+        s = fit_similarity(c, centre, weights);
     }
     return s;
 }
@@ -156,7 +147,7 @@ int count_support(const Correspondences& c, const Similarity& s, const cv::Point
 // (RANSAC, Fischler and Bolles 1981; a fixed seed keeps it deterministic).
 Similarity fit_best_start(const Correspondences& c, const cv::Point2d& centre,
                           const Similarity& prior, int iterations, double tolerance_px,
-                          int hypotheses, bool translation_only = false) {
+                          int hypotheses) {
     const int n = int(c.size());
     std::vector<double> fx(n), fy(n);
     for (int i = 0; i < n; ++i) {
@@ -190,8 +181,7 @@ Similarity fit_best_start(const Correspondences& c, const cv::Point2d& centre,
     Similarity best;
     double best_cost = std::numeric_limits<double>::infinity();
     for (const Similarity& start : {prior, median, hypothesis}) {
-        const Similarity s =
-            fit_similarity_robust(c, centre, start, iterations, tolerance_px, translation_only);
+        const Similarity s = fit_similarity_robust(c, centre, start, iterations, tolerance_px);
         const double cost = msac_cost(c, s, centre, tolerance_px);
         if (cost < best_cost) {
             best_cost = cost;
@@ -396,11 +386,8 @@ MotionEstimate HarrisEstimator::estimate(const cv::Mat& prev_grey, const cv::Mat
     const int n = int(tracks_.size());
     if (n < options_.min_support) return result;
 
-    // motion-model=translation: the prior above stays a similarity (it only
-    // says where to search), the fit that is reported is a translation.
     const Similarity fit = fit_best_start(tracks_, centre, prior, options_.fit_iterations,
-                                          options_.fit_tolerance_px, options_.hypotheses,
-                                          !options_.fit_rotation);
+                                          options_.fit_tolerance_px, options_.hypotheses);
     const int support = count_support(tracks_, fit, centre, options_.inlier_threshold_px);
 
     // fit.scale is the zoom between the frames. Under motion-model=rigid it
@@ -410,7 +397,7 @@ MotionEstimate HarrisEstimator::estimate(const cv::Mat& prev_grey, const cv::Mat
     // rotation. Under similarity it is reported, in ZoomedTransform's form
     // (q = c + s (R (p - c) + t / s)).
     result.motion = fit.rigid;
-    if (options_.report_scale && options_.fit_rotation && fit.scale > 0) {
+    if (options_.report_scale && fit.scale > 0) {
         result.scale = fit.scale;
         result.motion.dx_px /= fit.scale;
         result.motion.dy_px /= fit.scale;

@@ -144,8 +144,7 @@ std::vector<int> KMeansFlowEstimator::largest_cluster(const RigidTransform& glob
     int best_support = -1;
     for (int c = 0; c < k; ++c) {
         if (int(clusters[c].size()) < 3) continue;
-        const RigidTransform t = fit_rigid_robust(samples_, centre, global, clusters[c], 3, 0.25,
-                                                  1e9, options_.fit_rotation);
+        const RigidTransform t = fit_rigid_robust(samples_, centre, global, clusters[c], 3, 0.25);
         const RigidMapping map(t, centre);
         inliers_.clear();
         for (int i = 0; i < n; ++i)
@@ -198,7 +197,7 @@ RigidTransform KMeansFlowEstimator::refine_with_lk(const cv::Mat& prev, const cv
         lk_tracks_.flows.push_back(f);
     }
     if (lk_tracks_.size() < 8) return motion;
-    return fit_rigid_robust(lk_tracks_, centre, motion, {}, 5, 0.1, 0.25, options_.fit_rotation);
+    return fit_rigid_robust(lk_tracks_, centre, motion, {}, 5, 0.1, 0.25);
 }
 
 MotionEstimate KMeansFlowEstimator::estimate(const cv::Mat& prev_grey, const cv::Mat& curr_grey) {
@@ -240,9 +239,7 @@ MotionEstimate KMeansFlowEstimator::estimate(const cv::Mat& prev_grey, const cv:
     // Robust global fit from the median translation: the rotation it finds
     // compensates the vectors before clustering (and the median baseline).
     const RigidTransform median_start{median_of(fx), median_of(fy), 0.0};
-    // (motion-model=translation: no rotation, so none is removed either.)
-    const RigidTransform global =
-        fit_rigid_robust(samples_, centre, median_start, {}, 5, 0.25, 1e9, options_.fit_rotation);
+    const RigidTransform global = fit_rigid_robust(samples_, centre, median_start, {}, 5, 0.25);
 
     RigidTransform motion;
     last_clusters_ = 0;
@@ -259,15 +256,13 @@ MotionEstimate KMeansFlowEstimator::estimate(const cv::Mat& prev_grey, const cv:
         break;
     }
     case FlowAggregation::LeastSquaresAll:
-        motion = fit_rigid_least_squares(samples_, centre, {}, {}, options_.fit_rotation);
+        motion = fit_rigid_least_squares(samples_, centre);
         break;
     case FlowAggregation::LargestCluster: {
         RigidTransform start = global;
         const std::vector<int> members = largest_cluster(global, centre, start);
-        motion = options_.robust_fit ? fit_rigid_robust(samples_, centre, start, members, 5, 0.25, 0.25,
-                                                        options_.fit_rotation)
-                                     : fit_rigid_least_squares(samples_, centre, {}, members,
-                                                               options_.fit_rotation);
+        motion = options_.robust_fit ? fit_rigid_robust(samples_, centre, start, members, 5, 0.25, 0.25)
+                                     : fit_rigid_least_squares(samples_, centre, {}, members);
         if (options_.refine_lk) motion = refine_with_lk(prev_grey, curr_grey, motion, members, centre);
         break;
     }

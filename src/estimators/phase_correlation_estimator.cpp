@@ -75,7 +75,7 @@ void PhaseCorrelationEstimator::layout(cv::Size size) {
     const cv::Size tile(std::min(cell.width, max_tile), std::min(cell.height, max_tile));
     // A tile must hold the shift and some texture around it; smaller tiles
     // would give peaks too weak and too wide to be worth fitting.
-    if (options_.fit_rotation && tile.width >= 16 && tile.height >= 16) {
+    if (tile.width >= 16 && tile.height >= 16) {
         const int x0 = (size.width - tx * cell.width) / 2 + (cell.width - tile.width) / 2;
         const int y0 = (size.height - ty * cell.height) / 2 + (cell.height - tile.height) / 2;
         for (int j = 0; j < ty; ++j)

@@ -2,8 +2,8 @@
 // two Hanning-windowed images transforms back to a peak at their relative
 // translation. A grid of tiles (4x4) gives local translations at the tile
 // centres, and a robust rigid fit on those the rotation and translation;
-// the whole frame's peak gives a translation alone, with fit_rotation off or
-// when fewer than min_tiles tiles agree. After "Digital Image Stabilization
+// the whole frame's peak gives a translation alone when fewer than
+// min_tiles tiles agree (or the frame is too small for tiles). After "Digital Image Stabilization
 // of Video", Mu, Boonmee, Zhao and Zhang (course deck), with these changes:
 //
 // - Not cv::phaseCorrelate itself (OpenCV 4.6): its sub-pixel step, a 5x5

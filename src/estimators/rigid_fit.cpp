@@ -7,7 +7,7 @@ namespace disstab {
 
 RigidTransform fit_rigid_least_squares(const Correspondences& c, const cv::Point2d& centre,
                                        const std::vector<double>& weights,
-                                       const std::vector<int>& indices, bool fit_rotation) {
+                                       const std::vector<int>& indices) {
     const std::size_t n = indices.empty() ? c.size() : indices.size();
     auto at = [&](std::size_t k) { return indices.empty() ? int(k) : indices[k]; };
     auto w_of = [&](int i) { return weights.empty() ? 1.0 : weights[i]; };
@@ -24,7 +24,6 @@ RigidTransform fit_rigid_least_squares(const Correspondences& c, const cv::Point
     if (!(sw > 0)) return {};
     mp *= 1.0 / sw;
     mq *= 1.0 / sw;
-    if (!fit_rotation) return {mq.x - mp.x, mq.y - mp.y, 0.0};
 
     // The rotation maximising sum w <R a, b> over centred a_i, b_i has
     // tan(theta) = sum w (a x b) / sum w (a . b).
@@ -70,12 +69,10 @@ double median_of(std::vector<double> values) {
 
 RigidTransform fit_rigid_robust(const Correspondences& c, const cv::Point2d& centre,
                                 const RigidTransform& initial, const std::vector<int>& indices,
-                                int iterations, double min_scale_px, double max_scale_px,
-                                bool fit_rotation) {
+                                int iterations, double min_scale_px, double max_scale_px) {
     const std::size_t n = indices.empty() ? c.size() : indices.size();
     auto at = [&](std::size_t k) { return indices.empty() ? int(k) : indices[k]; };
     RigidTransform t = initial;
-    if (!fit_rotation) t.angle_rad = 0.0;
     std::vector<double> weights(c.size(), 0.0);
     std::vector<double> residuals(n);
     for (int it = 0; it < iterations; ++it) {
@@ -93,7 +90,7 @@ RigidTransform fit_rigid_robust(const Correspondences& c, const cv::Point2d& cen
             total += weights[at(k)];
         }
         if (!(total > 0)) break;  // nothing agrees with t: keep it
-        t = fit_rigid_least_squares(c, centre, weights, indices, fit_rotation);
+        t = fit_rigid_least_squares(c, centre, weights, indices);
     }
     return t;
 }

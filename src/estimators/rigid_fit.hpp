@@ -22,12 +22,9 @@ struct Correspondences {
 /// Weighted least-squares rigid transform about `centre` mapping p_i to
 /// p_i + flow_i (closed form: 2-D Procrustes without scale). `weights`
 /// empty means all ones; indices empty means all correspondences.
-/// fit_rotation false: the angle is exactly 0 and the translation is the
-/// weighted mean flow (motion-model=translation).
 RigidTransform fit_rigid_least_squares(const Correspondences& c, const cv::Point2d& centre,
                                        const std::vector<double>& weights = {},
-                                       const std::vector<int>& indices = {},
-                                       bool fit_rotation = true);
+                                       const std::vector<int>& indices = {});
 
 /// Iteratively reweighted fit with Tukey's biweight, starting from
 /// `initial`: robust to the minority of correspondences on moving objects.
@@ -38,7 +35,7 @@ RigidTransform fit_rigid_least_squares(const Correspondences& c, const cv::Point
 RigidTransform fit_rigid_robust(const Correspondences& c, const cv::Point2d& centre,
                                 const RigidTransform& initial, const std::vector<int>& indices = {},
                                 int iterations = 5, double min_scale_px = 0.25,
-                                double max_scale_px = 1e9, bool fit_rotation = true);
+                                double max_scale_px = 1e9);
 
 /// Residual |p + flow - T(p)| of correspondence i.
 double rigid_residual(const Correspondences& c, int i, const RigidTransform& t,

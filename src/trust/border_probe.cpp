@@ -78,7 +78,7 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
     RigidTransform r;
     for (int i = 0; i < v.usable; ++i) {
         for (int j = i + 1; j < v.usable; ++j) {
-            const RigidTransform t = fit_rigid_least_squares(shifts_, c, {}, {i, j}, true);
+            const RigidTransform t = fit_rigid_least_squares(shifts_, c, {}, {i, j});
             agree.clear();
             for (int k = 0; k < v.usable; ++k)
                 if (rigid_residual(shifts_, k, t, c) <= options_.tolerance_px) agree.push_back(k);
@@ -90,7 +90,7 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         }
     }
     if (best < options_.min_agreeing) return v;
-    r = fit_rigid_least_squares(shifts_, c, {}, members, true);
+    r = fit_rigid_least_squares(shifts_, c, {}, members);
     v.agreeing = best;
     v.has_say = true;
     v.residual = r;

@@ -41,10 +41,10 @@ INSTANTIATE_TEST_SUITE_P(
                                 // 28 px at full resolution: 14 of the 15 px search range.
                                 {Case{{28.0, -10.0, 0.0}, false}}, moving_object_cases()})));
 
-// The deck's translation-only variant: the median of the block vectors.
-TEST(BlockMatching, MedianTranslationWithoutRotationFit) {
+// motion-model=translation: the shift of the rigid fit alone, angle exactly 0.
+TEST(BlockMatching, TranslationModelGivesTheShiftAlone) {
     StabilizerConfig config = block_config();
-    config.block.fit_rotation = false;
+    config.motion_model = MotionModel::Translation;
     for (bool object : {false, true}) {
         const synth::SyntheticScene scene = scene_with(object);
         const RigidTransform pose0{2.0, -1.0, 0.0}, pose1{-5.5, 3.25, 0.0};

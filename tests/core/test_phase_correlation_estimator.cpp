@@ -64,20 +64,25 @@ INSTANTIATE_TEST_SUITE_P(
                                 // A quarter of a tile: the re-centred second pass keeps it precise.
                                 {Case{{40.0, -6.0, 0.0}, false}}, moving_object_cases()})));
 
-TEST(PhaseCorrelation, GlobalTranslationOnly) {
-    StabilizerConfig config = phase_config();
-    config.phase.fit_rotation = false;
+// The whole-frame peak alone, the fallback when too few tiles agree (here:
+// more are asked for than there are), and motion-model=translation: a
+// translation, angle exactly 0.
+TEST(PhaseCorrelation, GlobalPeakAndTranslationModel) {
+    StabilizerConfig global_peak = phase_config(), translation = phase_config();
+    global_peak.phase.min_tiles = global_peak.phase.tiles_x * global_peak.phase.tiles_y + 1;
+    translation.motion_model = MotionModel::Translation;
     const synth::SyntheticScene scene = scene_with(false);
-    for (const RigidTransform& motion :
-         {RigidTransform{3.0, -2.0, 0.0}, RigidTransform{-7.5, 4.25, 0.0},
-          RigidTransform{12.3, 0.6, 0.0}}) {
-        const MotionEstimate e = estimate_pair(scene, {}, motion, config);
-        ASSERT_TRUE(e.ok);
-        EXPECT_NEAR(e.motion.dx_px, motion.dx_px, 0.15);
-        EXPECT_NEAR(e.motion.dy_px, motion.dy_px, 0.15);
-        EXPECT_EQ(e.motion.angle_rad, 0.0);
-        EXPECT_GT(e.confidence, 0.8);
-    }
+    for (const StabilizerConfig& config : {global_peak, translation})
+        for (const RigidTransform& motion :
+             {RigidTransform{3.0, -2.0, 0.0}, RigidTransform{-7.5, 4.25, 0.0},
+              RigidTransform{12.3, 0.6, 0.0}}) {
+            const MotionEstimate e = estimate_pair(scene, {}, motion, config);
+            ASSERT_TRUE(e.ok);
+            EXPECT_NEAR(e.motion.dx_px, motion.dx_px, 0.15);
+            EXPECT_NEAR(e.motion.dy_px, motion.dy_px, 0.15);
+            EXPECT_EQ(e.motion.angle_rad, 0.0);
+            EXPECT_GT(e.confidence, 0.8);
+        }
 }
 
 TEST(PhaseCorrelation, IdenticalFramesGiveZeroMotion) {
