@@ -17,6 +17,7 @@ core_sources = files(
   'estimators/harris_estimator.cpp',
   'estimators/anisotropy_estimator.cpp',
   'estimators/patch_match.cpp',
+  'estimators/corner_detection.cpp',
   'smoothing/kalman_smoother.cpp',
   'smoothing/passthrough_smoother.cpp',
   'smoothing/moving_average_smoother.cpp',

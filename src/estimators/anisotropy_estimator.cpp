@@ -7,6 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "estimators/corner_detection.hpp"
 #include "estimators/patch_match.hpp"
 
 namespace disstab {
@@ -57,18 +58,13 @@ void AnisotropyEstimator::detect_corners(const cv::Mat& norm) {
     static const cv::Mat ky = kx.t();
     cv::filter2D(norm, gx_, CV_32F, kx, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
     cv::filter2D(norm, gy_, CV_32F, ky, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
-    cv::multiply(gx_, gx_, jxx_);
-    cv::multiply(gy_, gy_, jyy_);
-    cv::multiply(gx_, gy_, jxy_);
-    const cv::Size window(options_.window_px, options_.window_px);
-    cv::boxFilter(jxx_, jxx_, CV_32F, window);
-    cv::boxFilter(jyy_, jyy_, CV_32F, window);
-    cv::boxFilter(jxy_, jxy_, CV_32F, window);
+    structure_tensor(gx_, gy_, {TensorWindow::Kind::Box, double(options_.window_px)}, tensor_);
 
     cornerness_.create(norm.size(), CV_32F);
     const float max_coherence = float(options_.max_coherence);
     for (int y = 0; y < norm.rows; ++y) {
-        const float *a = jxx_.ptr<float>(y), *b = jyy_.ptr<float>(y), *c = jxy_.ptr<float>(y);
+        const float *a = tensor_.jxx.ptr<float>(y), *b = tensor_.jyy.ptr<float>(y),
+                    *c = tensor_.jxy.ptr<float>(y);
         float* out = cornerness_.ptr<float>(y);
         for (int x = 0; x < norm.cols; ++x) {
             const float energy = a[x] + b[x];
@@ -79,46 +75,17 @@ void AnisotropyEstimator::detect_corners(const cv::Mat& norm) {
         }
     }
 
-    // Local maxima (3x3), strongest first, thinned to min_distance_px.
-    cv::dilate(cornerness_, dilated_, cv::Mat());
+    // Local maxima (3x3) at least quality_level of the strongest, strongest
+    // first, thinned to min_distance_px. Edges and flat areas have a
+    // cornerness of exactly 0 and are never corners, whatever the
+    // threshold: the floor is the smallest positive float.
     double strongest = 0;
     cv::minMaxLoc(cornerness_, nullptr, &strongest);
-    const float threshold = float(options_.quality_level * strongest);
-    const int border = options_.window_px / 2 + 1;
-    struct Candidate {
-        float c;
-        cv::Point p;
-    };
-    std::vector<Candidate> candidates;
-    for (int y = border; y < norm.rows - border; ++y) {
-        const float *c = cornerness_.ptr<float>(y), *d = dilated_.ptr<float>(y);
-        for (int x = border; x < norm.cols - border; ++x)
-            if (c[x] > 0 && c[x] >= threshold && c[x] == d[x]) candidates.push_back({c[x], {x, y}});
-    }
-    // Ties broken by position so that the result is deterministic.
-    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
-        if (a.c != b.c) return a.c > b.c;
-        return a.p.y != b.p.y ? a.p.y < b.p.y : a.p.x < b.p.x;
-    });
-    corners_.clear();
-    const int d = std::max(1, options_.min_distance_px);
-    const int gw = norm.cols / d + 1, gh = norm.rows / d + 1;
-    std::vector<std::vector<cv::Point>> grid(std::size_t(gw) * gh);
-    for (const Candidate& c : candidates) {
-        if (int(corners_.size()) >= options_.max_corners) break;
-        const int cx = c.p.x / d, cy = c.p.y / d;
-        bool free = true;
-        for (int y = std::max(0, cy - 1); free && y <= std::min(gh - 1, cy + 1); ++y)
-            for (int x = std::max(0, cx - 1); free && x <= std::min(gw - 1, cx + 1); ++x)
-                for (const cv::Point& q : grid[std::size_t(y) * gw + x])
-                    if ((q - c.p).dot(q - c.p) < d * d) {
-                        free = false;
-                        break;
-                    }
-        if (!free) continue;
-        grid[std::size_t(cy) * gw + cx].push_back(c.p);
-        corners_.push_back(c.p);
-    }
+    const float threshold = std::max(float(options_.quality_level * strongest),
+                                     std::numeric_limits<float>::denorm_min());
+    local_maxima(cornerness_, options_.window_px / 2 + 1, threshold, dilated_, candidates_);
+    thin_by_distance(candidates_, norm.size(), options_.min_distance_px, options_.max_corners,
+                     corners_);
 }
 
 // Each corner's window_px patch searched for in a search_px window of the

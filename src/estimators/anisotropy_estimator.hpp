@@ -18,6 +18,7 @@
 
 #include "disstab/config.hpp"
 #include "disstab/motion_estimator.hpp"
+#include "estimators/corner_detection.hpp"
 #include "estimators/rigid_fit.hpp"
 
 namespace disstab {
@@ -48,7 +49,9 @@ private:
 
     AnisotropyOptions options_;
     // Image buffers reused between frames.
-    cv::Mat norm_prev_, norm_curr_, gx_, gy_, jxx_, jyy_, jxy_, cornerness_, dilated_;
+    cv::Mat norm_prev_, norm_curr_, gx_, gy_, cornerness_, dilated_;
+    StructureTensor tensor_;
+    std::vector<CornerCandidate> candidates_;
     std::vector<cv::Point> corners_;
     Correspondences vectors_;
     RigidTransform deck_motion_;

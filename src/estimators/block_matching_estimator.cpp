@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <type_traits>
 
 #include <opencv2/imgproc.hpp>
 
@@ -15,27 +16,14 @@ namespace disstab {
 
 namespace {
 
-/// Sum of squared differences of two N x N blocks. A plain loop over 8-bit
-/// rows that the compiler vectorises, fully when N is a compile-time
-/// constant (the 16 and 8 of the default block and its coarse level: the
-/// whole estimate went from 4.4 to 1.1 ms per 320x240 frame with that).
-/// Measured per 320x240 frame, 234 blocks, +-15: cv::matchTemplate
-/// (TM_SQDIFF) per block over its 46x46 window 12.6 ms (it goes through a
-/// DFT), this loop exhaustively 3.7 ms, coarse to fine 0.8 ms.
-template <int N>
-int block_ssd_fixed(const uchar* a, std::size_t a_step, const uchar* b, std::size_t b_step) {
-    int sum = 0;
-    for (int y = 0; y < N; ++y, a += a_step, b += b_step)
-        for (int x = 0; x < N; ++x) {
-            const int d = int(a[x]) - int(b[x]);
-            sum += d * d;
-        }
-    return sum;
-}
-
-int block_ssd(const uchar* a, std::size_t a_step, const uchar* b, std::size_t b_step, int n) {
-    if (n == 16) return block_ssd_fixed<16>(a, a_step, b, b_step);
-    if (n == 8) return block_ssd_fixed<8>(a, a_step, b, b_step);
+/// Sum of squared differences of two n x n blocks. A plain loop over 8-bit
+/// rows that the compiler vectorises, fully when the side is a compile-time
+/// constant (Side = std::integral_constant<int, N>): the 16 and 8 of the
+/// default block and its coarse level. cv::matchTemplate (TM_SQDIFF) per
+/// block goes through a DFT, which does not pay at windows this small
+/// (docs/performance.md has the measurements).
+template <typename Side>
+int block_ssd_side(const uchar* a, std::size_t a_step, const uchar* b, std::size_t b_step, Side n) {
     int sum = 0;
     for (int y = 0; y < n; ++y, a += a_step, b += b_step)
         for (int x = 0; x < n; ++x) {
@@ -43,6 +31,12 @@ int block_ssd(const uchar* a, std::size_t a_step, const uchar* b, std::size_t b_
             sum += d * d;
         }
     return sum;
+}
+
+int block_ssd(const uchar* a, std::size_t a_step, const uchar* b, std::size_t b_step, int n) {
+    if (n == 16) return block_ssd_side(a, a_step, b, b_step, std::integral_constant<int, 16>());
+    if (n == 8) return block_ssd_side(a, a_step, b, b_step, std::integral_constant<int, 8>());
+    return block_ssd_side(a, a_step, b, b_step, n);
 }
 
 }  // namespace

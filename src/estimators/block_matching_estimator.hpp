@@ -10,10 +10,10 @@
 //
 // The search is coarse to fine (range/2 on a half-resolution level, then
 // +-2 at analysis resolution, then a descent to the local minimum), not an
-// exhaustive 31x31 search: ~1.0 against ~3.9 ms per frame (CPU, one thread,
-// 320x240 and 960x540 analysis alike: at most max_blocks blocks) for the
-// same motion on textured content; coarse_to_fine=false keeps the
-// exhaustive search for comparison. Flat blocks are not searched; blocks
+// exhaustive 31x31 search: a fraction of its cost (docs/performance.md),
+// which at most max_blocks blocks keep the same at any analysis size, for
+// the same motion on textured content (a test checks it);
+// coarse_to_fine=false keeps the exhaustive search for comparison. Flat blocks are not searched; blocks
 // whose match sits on the edge of the range (motion beyond it) or whose
 // MSE is flat along one axis (an edge: the aperture problem) are dropped.
 #pragma once

@@ -7,6 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "estimators/corner_detection.hpp"
 #include "estimators/patch_match.hpp"
 
 namespace disstab {
@@ -210,76 +211,35 @@ void HarrisEstimator::detect_corners(const cv::Mat& grey, int max_corners, int m
     // 1/8 turns it into grey levels per pixel, the units of min_response.
     cv::Sobel(grey, gx_, CV_32F, 1, 0, 3, 1.0 / 8.0);
     cv::Sobel(grey, gy_, CV_32F, 0, 1, 3, 1.0 / 8.0);
-    cv::multiply(gx_, gx_, jxx_);
-    cv::multiply(gy_, gy_, jyy_);
-    cv::multiply(gx_, gy_, jxy_);
-    const double sigma = options_.tensor_sigma_px;
-    cv::GaussianBlur(jxx_, jxx_, cv::Size(0, 0), sigma);
-    cv::GaussianBlur(jyy_, jyy_, cv::Size(0, 0), sigma);
-    cv::GaussianBlur(jxy_, jxy_, cv::Size(0, 0), sigma);
+    structure_tensor(gx_, gy_, {TensorWindow::Kind::Gaussian, options_.tensor_sigma_px}, tensor_);
     response_.create(grey.size(), CV_32F);
     const float k = float(options_.k);
     for (int y = 0; y < grey.rows; ++y) {
-        const float *a = jxx_.ptr<float>(y), *b = jyy_.ptr<float>(y), *c = jxy_.ptr<float>(y);
+        const float *a = tensor_.jxx.ptr<float>(y), *b = tensor_.jyy.ptr<float>(y),
+                    *c = tensor_.jxy.ptr<float>(y);
         float* r = response_.ptr<float>(y);
         for (int x = 0; x < grey.cols; ++x)
             r[x] = a[x] * b[x] - c[x] * c[x] - k * (a[x] + b[x]) * (a[x] + b[x]);
     }
 
-    // Non-maximum suppression: a corner is the largest response of its 3x3
-    // neighbourhood; min_distance_px then thins them, strongest first.
-    cv::dilate(response_, dilated_, cv::Mat());
-    // Corners whose patch would leave the frame cannot be matched.
-    const int border = options_.patch_px / 2 + 1;
-    struct Candidate {
-        float r;
-        cv::Point p;
-    };
-    std::vector<Candidate> candidates;
+    // A corner is the largest response of its 3x3 neighbourhood, away from
+    // the border where its patch would leave the frame (it could not be
+    // matched); min_distance_px then thins them, strongest first.
     const float floor = float(options_.min_response);
-    for (int y = border; y < grey.rows - border; ++y) {
-        const float *r = response_.ptr<float>(y), *d = dilated_.ptr<float>(y);
-        for (int x = border; x < grey.cols - border; ++x)
-            if (r[x] >= floor && r[x] == d[x]) candidates.push_back({r[x], {x, y}});
-    }
-    // Ties broken by position so that the result is deterministic.
-    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
-        if (a.r != b.r) return a.r > b.r;
-        return a.p.y != b.p.y ? a.p.y < b.p.y : a.p.x < b.p.x;
-    });
+    local_maxima(response_, options_.patch_px / 2 + 1, floor, dilated_, candidates_);
     // quality_level is relative to the reference_rank-th strongest corner,
     // not the strongest: R grows with contrast^4, so a few tiny bright spots
     // (an LED, an OSD dot) would otherwise set a threshold that silences
     // every texture corner of the frame.
-    if (!candidates.empty()) {
+    if (!candidates_.empty()) {
         const std::size_t rank =
-            std::min(candidates.size() - 1, std::size_t(std::max(0, options_.reference_rank)));
+            std::min(candidates_.size() - 1, std::size_t(std::max(0, options_.reference_rank)));
         const float threshold =
-            std::max(floor, float(options_.quality_level * candidates[rank].r));
-        while (!candidates.empty() && candidates.back().r < threshold) candidates.pop_back();
+            std::max(floor, float(options_.quality_level * candidates_[rank].response));
+        while (!candidates_.empty() && candidates_.back().response < threshold)
+            candidates_.pop_back();
     }
-
-    // Greedy minimum distance on a grid of min_distance_px cells: only the
-    // 3x3 cells around a candidate can hold a corner too close to it.
-    out.clear();
-    const int d = std::max(1, min_distance_px);
-    const int gw = grey.cols / d + 1, gh = grey.rows / d + 1;
-    std::vector<std::vector<cv::Point>> grid(std::size_t(gw) * gh);
-    for (const Candidate& c : candidates) {
-        if (int(out.size()) >= max_corners) break;
-        const int cx = c.p.x / d, cy = c.p.y / d;
-        bool free = true;
-        for (int y = std::max(0, cy - 1); free && y <= std::min(gh - 1, cy + 1); ++y)
-            for (int x = std::max(0, cx - 1); free && x <= std::min(gw - 1, cx + 1); ++x)
-                for (const cv::Point& q : grid[std::size_t(y) * gw + x])
-                    if ((q - c.p).dot(q - c.p) < d * d) {
-                        free = false;
-                        break;
-                    }
-        if (!free) continue;
-        grid[std::size_t(cy) * gw + cx].push_back(c.p);
-        out.push_back(c.p);
-    }
+    thin_by_distance(candidates_, grey.size(), min_distance_px, max_corners, out);
 }
 
 // SSD tracks with two checks: distinct (SSD ratio) and consistent

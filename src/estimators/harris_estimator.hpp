@@ -16,6 +16,7 @@
 
 #include "disstab/config.hpp"
 #include "disstab/motion_estimator.hpp"
+#include "estimators/corner_detection.hpp"
 #include "estimators/rigid_fit.hpp"
 
 namespace disstab {
@@ -43,7 +44,9 @@ private:
 
     HarrisOptions options_;
     // Image buffers reused between frames.
-    cv::Mat gx_, gy_, jxx_, jyy_, jxy_, response_, dilated_;
+    cv::Mat gx_, gy_, response_, dilated_;
+    StructureTensor tensor_;
+    std::vector<CornerCandidate> candidates_;
     cv::Mat coarse_prev_, coarse_curr_, scratch_, ssd_;
     std::vector<cv::Point> corners_, coarse_corners_;
     std::vector<cv::Point2d> predicted_;

@@ -298,9 +298,9 @@ double KMeansFlowEstimator::aligned_similarity(const cv::Mat& prev, const cv::Ma
                                                const cv::Point2d& centre) const {
     if (options_.min_aligned_correlation <= 0) return 1.0;
     // On a 4-pixel grid of the current frame, inside the part both frames
-    // cover: each point q against prev at p = motion^-1(q), bilinear. About
-    // 5,000 points at 320x240: a few hundred thousand instructions, where a
-    // whole-frame warp and matchTemplate cost 23 M.
+    // cover: each point q against prev at p = motion^-1(q), bilinear. A
+    // sixteenth of the pixels, and no warped copy of the frame: a small
+    // fraction of the cost of a whole-frame warp and cv::matchTemplate.
     const double cs = std::cos(motion.angle_rad), sn = std::sin(motion.angle_rad);
     const int step = 4;
     const int mx = int(std::ceil(std::fabs(motion.dx_px))) + options_.border_px;

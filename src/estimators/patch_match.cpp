@@ -27,40 +27,50 @@ double parabola_vertex(double a, double b, double c) {
 }
 
 // One search: the clipped window and the template copied into buffers
-// whose rows are padded to whole vectors (8 pixels for CV_8U, widened to
-// 16 bits; 8 for CV_32F), so that every load stays inside the buffers and
-// the padding lanes are masked out of the sums.
-template <typename Pixel>
-struct Search;
-
-template <>
-struct Search<uchar> {
+// whose rows are padded to whole vectors of kLanes pixels (CV_8U templates
+// widened to 16 bits), so that every load stays inside the buffers and the
+// padding lanes are masked out of the sums.
+template <typename Pixel, typename TemplatePixel>
+struct PaddedSearch {
     static constexpr int kLanes = 8;
-    using Cost = std::int64_t;
     int rows = 0, cols = 0;     // template
     int nv = 0;                 // vectors per template row
     int stride = 0;             // of the window buffer, in pixels
-    const uchar* window = nullptr;
-    const std::int16_t* templ = nullptr;
-    std::int16_t last_mask[kLanes] = {};
+    const Pixel* window = nullptr;
+    const TemplatePixel* templ = nullptr;
 
-    Search(const cv::Mat& win, const cv::Mat& t) {
-        thread_local std::vector<uchar> wbuf;
-        thread_local std::vector<std::int16_t> tbuf;
+    PaddedSearch(const cv::Mat& win, const cv::Mat& t) {
+        thread_local std::vector<Pixel> wbuf;
+        thread_local std::vector<TemplatePixel> tbuf;
         rows = t.rows;
         cols = t.cols;
         nv = (cols + kLanes - 1) / kLanes;
         stride = win.cols + kLanes;
         wbuf.resize(std::size_t(stride) * win.rows);
         for (int y = 0; y < win.rows; ++y)
-            std::copy_n(win.ptr<uchar>(y), win.cols, wbuf.data() + std::size_t(y) * stride);
-        tbuf.assign(std::size_t(nv) * kLanes * rows, 0);
+            std::copy_n(win.ptr<Pixel>(y), win.cols, wbuf.data() + std::size_t(y) * stride);
+        tbuf.assign(std::size_t(nv) * kLanes * rows, TemplatePixel(0));
         for (int y = 0; y < rows; ++y)
-            for (int x = 0; x < cols; ++x) tbuf[std::size_t(y) * nv * kLanes + x] = t.at<uchar>(y, x);
-        for (int l = 0; l < kLanes; ++l)
-            last_mask[l] = (nv - 1) * kLanes + l < cols ? std::int16_t(-1) : std::int16_t(0);
+            std::copy_n(t.ptr<Pixel>(y), cols, tbuf.data() + std::size_t(y) * nv * kLanes);
         window = wbuf.data();
         templ = tbuf.data();
+    }
+
+    /// Lane l of a row's last vector holds a template pixel, not padding.
+    bool in_template(int l) const { return (nv - 1) * kLanes + l < cols; }
+};
+
+template <typename Pixel>
+struct Search;
+
+template <>
+struct Search<uchar> : PaddedSearch<uchar, std::int16_t> {
+    using Cost = std::int64_t;
+    std::int16_t last_mask[kLanes] = {};
+
+    Search(const cv::Mat& win, const cv::Mat& t) : PaddedSearch(win, t) {
+        for (int l = 0; l < kLanes; ++l)
+            last_mask[l] = in_template(l) ? std::int16_t(-1) : std::int16_t(0);
     }
 
     // SSD of the template at cost-map position (x, y), exact; the sum stops
@@ -99,8 +109,8 @@ struct Search<uchar> {
     }
 };
 
-// Float costs: 8 lanes (lane l sums elements l and l + 8 of each row),
-// two template rows per partial sum, the lanes added as
+// Float costs: 8 lanes (lane l sums elements l, l + 8, ... of a template
+// row), each row's lanes added as
 // ((s0 + s4) + (s2 + s6)) + ((s1 + s5) + (s3 + s7)). GCC's vector extension
 // gives the same lane arithmetic in every clone (AVX2: one register, the
 // default: two SSE halves; no FMA, no reassociation), so the cost, and the
@@ -109,31 +119,12 @@ using v8f = float __attribute__((vector_size(32)));
 using v8i = std::int32_t __attribute__((vector_size(32)));
 
 template <>
-struct Search<float> {
-    static constexpr int kLanes = 8;
+struct Search<float> : PaddedSearch<float, float> {
     using Cost = float;
-    int rows = 0, cols = 0;
-    int nv = 0;
-    int stride = 0;
-    const float* window = nullptr;
-    const float* templ = nullptr;
     v8i last_mask = {};
 
-    Search(const cv::Mat& win, const cv::Mat& t) {
-        thread_local std::vector<float> wbuf, tbuf;
-        rows = t.rows;
-        cols = t.cols;
-        nv = (cols + kLanes - 1) / kLanes;
-        stride = win.cols + kLanes;
-        wbuf.resize(std::size_t(stride) * win.rows);
-        for (int y = 0; y < win.rows; ++y)
-            std::copy_n(win.ptr<float>(y), win.cols, wbuf.data() + std::size_t(y) * stride);
-        tbuf.assign(std::size_t(nv) * kLanes * rows, 0.0f);
-        for (int y = 0; y < rows; ++y)
-            std::copy_n(t.ptr<float>(y), cols, tbuf.data() + std::size_t(y) * nv * kLanes);
-        for (int l = 0; l < kLanes; ++l) last_mask[l] = (nv - 1) * kLanes + l < cols ? -1 : 0;
-        window = wbuf.data();
-        templ = tbuf.data();
+    Search(const cv::Mat& win, const cv::Mat& t) : PaddedSearch(win, t) {
+        for (int l = 0; l < kLanes; ++l) last_mask[l] = in_template(l) ? -1 : 0;
     }
 
     Cost cost(int x, int y, Cost bound) const;
@@ -143,18 +134,15 @@ inline float f32_cost(const Search<float>& s, int x, int y, float bound) {
     float total = 0;
     for (int r = 0; r < s.rows; ++r) {
         v8f acc = {};
-        {
-            const int rr = r;
-            const float* a = s.window + std::size_t(y + rr) * s.stride + x;
-            const float* t = s.templ + std::size_t(rr) * s.nv * 8;
-            for (int v = 0; v < s.nv; ++v) {
-                v8f va, vt;
-                std::memcpy(&va, a + 8 * v, sizeof va);
-                std::memcpy(&vt, t + 8 * v, sizeof vt);
-                v8f d = va - vt;
-                if (v == s.nv - 1) d = (v8f)((v8i)d & s.last_mask);
-                acc += d * d;
-            }
+        const float* a = s.window + std::size_t(y + r) * s.stride + x;
+        const float* t = s.templ + std::size_t(r) * s.nv * 8;
+        for (int v = 0; v < s.nv; ++v) {
+            v8f va, vt;
+            std::memcpy(&va, a + 8 * v, sizeof va);
+            std::memcpy(&vt, t + 8 * v, sizeof vt);
+            v8f d = va - vt;
+            if (v == s.nv - 1) d = (v8f)((v8i)d & s.last_mask);
+            acc += d * d;
         }
         total += ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7]));
         if (total > bound) return total;

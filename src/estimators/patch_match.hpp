@@ -8,9 +8,10 @@
 // The SSD is computed directly: exact integer sums for CV_8U images (SSE2
 // where available, a plain loop otherwise), float sums of the squared
 // differences for CV_32F ones (8-lane GCC vector types, cloned for AVX2 and
-// the default target with the same lane arithmetic, so the same bits). cv::matchTemplate computed
-// it through a correlation (sum I^2 - 2 sum I T + sum T^2, which rounds,
-// even below 0) at about ten times the cost for windows this small.
+// the default target with the same lane arithmetic, so the same bits).
+// cv::matchTemplate computed it through a correlation (sum I^2 - 2 sum I T
+// + sum T^2, which rounds, even below 0), and at several times the cost for
+// windows this small (docs/performance.md).
 #pragma once
 
 #include <opencv2/core.hpp>
