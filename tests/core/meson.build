@@ -1,15 +1,11 @@
 gtest_dep = dependency('gtest', main : true, required : get_option('tests'))
 
+# src/estimators: tests/core/estimators.
+subdir('estimators')
+
 core_tests = [
   'rigid_transform',
   'compensator',
-  'gap_statistic',
-  'kmeans_2d',
-  'kmeans_flow_estimator',
-  'block_matching_estimator',
-  'phase_correlation_estimator',
-  'harris_estimator',
-  'anisotropy_estimator',
   'kalman_smoother',
   'moving_average_smoother',
   'stabilizer',

@@ -150,6 +150,15 @@ inline void expect_same_motion(const MotionEstimate& a, const MotionEstimate& b)
     EXPECT_EQ(a.motion.angle_rad, b.motion.angle_rad);
 }
 
+/// No two of `corners` closer than min_distance_px (the corner trackers'
+/// thinning).
+inline void expect_corners_apart(const std::vector<cv::Point>& corners, int min_distance_px) {
+    for (std::size_t i = 0; i < corners.size(); ++i)
+        for (std::size_t j = i + 1; j < corners.size(); ++j)
+            EXPECT_GE(std::hypot(corners[i].x - corners[j].x, corners[i].y - corners[j].y),
+                      min_distance_px);
+}
+
 /// The two objects of the shaky sequences.
 inline std::vector<synth::MovingObject> two_objects() {
     return {{cv::Rect2d(30, 40, 160, 130), cv::Point2d(5, 2), 5},

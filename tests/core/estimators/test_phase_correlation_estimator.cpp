@@ -1,4 +1,5 @@
-// method=phase against synthetic ground truth.
+// method=phase: what only phase correlation does (its ground-truth cases
+// and what every method does alike: test_estimators.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,13 +18,6 @@ namespace {
 
 StabilizerConfig phase_config() { return estimation_only(MethodKind::Phase); }
 
-// The rotation tolerance of a case: 0.1 deg, 0.15 where the rotation comes
-// with a translation or the moving object is in view.
-double angle_tolerance_deg(const Case& tc) {
-    const bool translated = tc.motion.dx_px != 0.0 || tc.motion.dy_px != 0.0;
-    return tc.with_object || (tc.motion.angle_rad != 0.0 && translated) ? 0.15 : 0.1;
-}
-
 void expect_same(const MotionEstimate& a, const MotionEstimate& b) {
     EXPECT_EQ(a.ok, b.ok);
     EXPECT_EQ(a.motion.dx_px, b.motion.dx_px);
@@ -40,29 +34,6 @@ cv::Mat analysis_frame(const synth::SyntheticScene& scene, const RigidTransform&
 }
 
 }  // namespace
-
-class PhaseRecoversMotion : public ::testing::TestWithParam<Case> {};
-
-TEST_P(PhaseRecoversMotion, WithinTolerance) {
-    const Case tc = GetParam();
-    CaseResult run;
-    ASSERT_NO_FATAL_FAILURE(run_case(tc, phase_config(), run));
-    const RigidTransform& truth = run.truth;
-    const MotionEstimate& e = run.estimate;
-    ASSERT_TRUE(e.ok);
-    const double tolerance_px = tc.with_object ? 0.3 : 0.15;
-    EXPECT_NEAR(e.motion.dx_px, truth.dx_px, tolerance_px);
-    EXPECT_NEAR(e.motion.dy_px, truth.dy_px, tolerance_px);
-    EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad),
-                angle_tolerance_deg(tc));
-    EXPECT_GT(e.confidence, tc.with_object ? 0.5 : 0.8);
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    Synthetic, PhaseRecoversMotion,
-    ::testing::ValuesIn(concat({translation_cases(), rotation_cases(), {opposite_rotation_case()},
-                                // A quarter of a tile: the re-centred second pass keeps it precise.
-                                {Case{{40.0, -6.0, 0.0}, false}}, moving_object_cases()})));
 
 // The whole-frame peak alone, the fallback when too few tiles agree (here:
 // more are asked for than there are), and motion-model=translation: a
@@ -85,38 +56,14 @@ TEST(PhaseCorrelation, GlobalPeakAndTranslationModel) {
         }
 }
 
-TEST(PhaseCorrelation, IdenticalFramesGiveZeroMotion) {
-    const cv::Mat f = synth::textured_image({320, 240}, 5);
+// Flat after textured, and textured after flat (the spectra of the
+// previous frame are kept between calls).
+TEST(PhaseCorrelation, FlatNextToTexturedGivesNoEstimate) {
     PhaseCorrelationEstimator est({});
-    const MotionEstimate e = est.estimate(f, f);
-    ASSERT_TRUE(e.ok);
-    EXPECT_NEAR(e.motion.dx_px, 0, 1e-3);
-    EXPECT_NEAR(e.motion.dy_px, 0, 1e-3);
-    EXPECT_NEAR(e.motion.angle_rad, 0, 1e-5);
-    EXPECT_GT(e.confidence, 0.9);
-}
-
-TEST(PhaseCorrelation, FlatFramesGiveNoEstimate) {
-    PhaseCorrelationEstimator est({});
-    expect_flat_frames_give_no_estimate(est);
-    // Flat after textured, and textured after flat.
     const cv::Mat textured = synth::textured_image({320, 240}, 5);
     const cv::Mat flat(240, 320, CV_8UC1, cv::Scalar(40));
     EXPECT_FALSE(est.estimate(textured, flat).ok);
     EXPECT_FALSE(est.estimate(flat, textured).ok);
-}
-
-TEST(PhaseCorrelation, NoiseGivesFiniteLowConfidence) {
-    PhaseCorrelationEstimator est({});
-    const MotionEstimate e = estimate_noise(est);
-    EXPECT_TRUE(finite(e.motion));
-    EXPECT_LT(e.confidence, 0.3);
-}
-
-TEST(PhaseCorrelation, TinyFramesGiveNoEstimate) {
-    PhaseCorrelationEstimator est({});
-    const cv::Mat f = synth::textured_image({12, 10}, 5);
-    EXPECT_FALSE(est.estimate(f, f).ok);
 }
 
 // The previous frame's spectra are reused only when the previous frame is
@@ -166,11 +113,3 @@ TEST(PhaseCorrelation, DoesNotModifyItsInputs) {
     EXPECT_EQ(cv::norm(b, b0, cv::NORM_INF), 0.0);
 }
 
-TEST(PhaseCorrelation, Deterministic) {
-    const auto [a, b] = determinism_pair();
-    PhaseCorrelationEstimator e1({}), e2({});
-    const MotionEstimate m1 = e1.estimate(a, b);
-    expect_same(m1, e2.estimate(a, b));
-    e1.reset();
-    expect_same(m1, e1.estimate(a, b));
-}

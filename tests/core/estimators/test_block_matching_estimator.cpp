@@ -1,4 +1,5 @@
-// method=block against synthetic ground truth.
+// method=block: what only block matching does (its ground-truth cases and
+// what every method does alike: test_estimators.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,28 +19,6 @@ namespace {
 StabilizerConfig block_config() { return estimation_only(MethodKind::Block); }
 
 }  // namespace
-
-class BlockRecoversMotion : public ::testing::TestWithParam<Case> {};
-
-TEST_P(BlockRecoversMotion, WithinTolerance) {
-    const Case tc = GetParam();
-    CaseResult run;
-    ASSERT_NO_FATAL_FAILURE(run_case(tc, block_config(), run));
-    const RigidTransform& truth = run.truth;
-    const MotionEstimate& e = run.estimate;
-    ASSERT_TRUE(e.ok);
-    const double tolerance_px = tc.with_object ? 0.2 : 0.15;
-    EXPECT_NEAR(e.motion.dx_px, truth.dx_px, tolerance_px);
-    EXPECT_NEAR(e.motion.dy_px, truth.dy_px, tolerance_px);
-    EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.1);
-    EXPECT_GT(e.confidence, tc.with_object ? 0.5 : 0.8);
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    Synthetic, BlockRecoversMotion,
-    ::testing::ValuesIn(concat({translation_cases(), rotation_cases(), {opposite_rotation_case()},
-                                // 28 px at full resolution: 14 of the 15 px search range.
-                                {Case{{28.0, -10.0, 0.0}, false}}, moving_object_cases()})));
 
 // motion-model=translation: the shift of the rigid fit alone, angle exactly 0.
 TEST(BlockMatching, TranslationModelGivesTheShiftAlone) {
@@ -86,24 +65,6 @@ TEST(BlockMatching, MotionBeyondTheSearchRangeIsNotTrusted) {
     }
 }
 
-TEST(BlockMatching, IdenticalFramesGiveZeroMotion) {
-    const cv::Mat f = synth::textured_image({320, 240}, 5);
-    BlockMatchingEstimator est({});
-    const MotionEstimate e = est.estimate(f, f);
-    ASSERT_TRUE(e.ok);
-    // Not exactly 0: a block's MSE at -1 and +1 differ by its boundary
-    // terms, which tilts each parabola by up to a few thousandths of a pixel.
-    EXPECT_NEAR(e.motion.dx_px, 0, 5e-3);
-    EXPECT_NEAR(e.motion.dy_px, 0, 5e-3);
-    EXPECT_NEAR(e.motion.angle_rad, 0, 1e-4);
-    EXPECT_GT(e.confidence, 0.9);
-}
-
-TEST(BlockMatching, FlatFramesGiveNoEstimate) {
-    BlockMatchingEstimator est({});
-    expect_flat_frames_give_no_estimate(est);
-}
-
 // One straight edge: every block on it matches anywhere along it (the
 // aperture problem), which must not pass for a motion.
 TEST(BlockMatching, AnEdgeAloneGivesNoEstimate) {
@@ -117,13 +78,6 @@ TEST(BlockMatching, AnEdgeAloneGivesNoEstimate) {
     const MotionEstimate e = est.estimate(a, b);
     EXPECT_FALSE(e.ok);
     EXPECT_EQ(e.confidence, 0.0);
-}
-
-TEST(BlockMatching, NoiseGivesFiniteLowConfidence) {
-    BlockMatchingEstimator est({});
-    const MotionEstimate e = estimate_noise(est);
-    EXPECT_TRUE(finite(e.motion));
-    EXPECT_LT(e.confidence, 0.3);
 }
 
 TEST(BlockMatching, FramesSmallerThanABlockAndItsRangeGiveNoEstimate) {
@@ -148,13 +102,3 @@ TEST(BlockMatching, BlockCountIsBounded) {
     }
 }
 
-TEST(BlockMatching, Deterministic) {
-    const auto [a, b] = determinism_pair();
-    BlockMatchingEstimator e1({}), e2({});
-    const MotionEstimate m1 = e1.estimate(a, b), m2 = e2.estimate(a, b), m3 = e1.estimate(a, b);
-    for (const MotionEstimate& m : {m2, m3}) {
-        expect_same_motion(m1, m);
-        EXPECT_EQ(m1.confidence, m.confidence);
-        EXPECT_EQ(m1.support, m.support);
-    }
-}

@@ -1,3 +1,5 @@
+// method=harris: what only the Harris tracker does (its ground-truth cases
+// and what every method does alike: test_estimators.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,69 +14,14 @@
 using namespace disstab;
 using namespace disstab::test;
 
-namespace {
-
-StabilizerConfig harris_only() { return estimation_only(MethodKind::Harris); }
-
-}  // namespace
-
-class HarrisRecoversMotion : public ::testing::TestWithParam<Case> {};
-
-TEST_P(HarrisRecoversMotion, WithinTolerance) {
-    const Case tc = GetParam();
-    CaseResult run;
-    ASSERT_NO_FATAL_FAILURE(run_case(tc, harris_only(), run));
-    const RigidTransform& truth = run.truth;
-    const MotionEstimate& e = run.estimate;
-    ASSERT_TRUE(e.ok);
-    const double tol_px = tc.with_object ? 0.2 : 0.15;
-    EXPECT_NEAR(e.motion.dx_px, truth.dx_px, tol_px);
-    EXPECT_NEAR(e.motion.dy_px, truth.dy_px, tol_px);
-    EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.1);
-    EXPECT_GT(e.confidence, tc.with_object ? 0.5 : 0.7);
-    print_errors(e, truth);
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    Synthetic, HarrisRecoversMotion,
-    ::testing::ValuesIn(concat({translation_cases(), rotation_cases(), moving_object_cases()})));
-
-TEST(Harris, IdenticalFramesGiveZeroMotion) {
-    const cv::Mat f = synth::textured_image({320, 240}, 5);
+// A faint ramp is not texture.
+TEST(Harris, AFaintRampGivesNoEstimate) {
     HarrisEstimator est({});
-    const MotionEstimate e = est.estimate(f, f);
-    ASSERT_TRUE(e.ok);
-    // Not exactly zero: the parabola through the SSD of an asymmetric patch
-    // is off-centre even at zero shift (~0.02 px per corner), and the fit
-    // averages that over the corners.
-    EXPECT_NEAR(e.motion.dx_px, 0, 0.01);
-    EXPECT_NEAR(e.motion.dy_px, 0, 0.01);
-    EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), 0, 0.005);
-    EXPECT_GT(e.confidence, 0.9);
-}
-
-TEST(Harris, FlatFramesGiveNoEstimate) {
-    HarrisEstimator est({});
-    expect_flat_frames_give_no_estimate(est);
-    // A faint ramp is not texture either.
     cv::Mat ramp(240, 320, CV_8UC1);
     for (int y = 0; y < ramp.rows; ++y)
         for (int x = 0; x < ramp.cols; ++x)
             ramp.at<uchar>(y, x) = cv::saturate_cast<uchar>(100 + x / 8);
     EXPECT_FALSE(est.estimate(ramp, ramp).ok);
-}
-
-TEST(Harris, NoiseGivesFiniteLowConfidence) {
-    HarrisEstimator est({});
-    const MotionEstimate e = estimate_noise(est);
-    EXPECT_TRUE(finite(e.motion));
-    EXPECT_LT(e.confidence, 0.5);
-}
-
-TEST(Harris, TinyFramesGiveNoEstimate) {
-    const cv::Mat f = synth::textured_image({12, 10}, 5);
-    HarrisEstimator est({});
-    EXPECT_FALSE(est.estimate(f, f).ok);
 }
 
 // The detector on an image whose corners are known: bright squares on a dark
@@ -113,9 +60,7 @@ TEST(Harris, CornersAreSpreadAndBounded) {
     est.estimate(f, f);
     const auto& c = est.corners();
     EXPECT_EQ(int(c.size()), o.max_corners);
-    for (std::size_t i = 0; i < c.size(); ++i)
-        for (std::size_t j = i + 1; j < c.size(); ++j)
-            EXPECT_GE(std::hypot(c[i].x - c[j].x, c[i].y - c[j].y), o.min_distance_px);
+    expect_corners_apart(c, o.min_distance_px);
 }
 
 // The fit is a similarity: a zoom between the frames (which RigidTransform
@@ -186,18 +131,6 @@ TEST(Harris, StaticBrightSpotsDoNotSilenceTheFrame) {
     }
 }
 
-TEST(Harris, Deterministic) {
-    const auto [a, b] = determinism_pair();
-    HarrisEstimator e1({}), e2({});
-    const MotionEstimate m1 = e1.estimate(a, b), m2 = e2.estimate(a, b);
-    expect_same_motion(m1, m2);
-    EXPECT_EQ(m1.support, m2.support);
-    // And the same estimator twice (nothing carried between calls).
-    const MotionEstimate m3 = e1.estimate(a, b);
-    EXPECT_EQ(m1.motion.dx_px, m3.motion.dx_px);
-    EXPECT_EQ(m1.motion.angle_rad, m3.motion.angle_rad);
-}
-
 // Larger motion than the fine search covers (search_radius_px = 4): the
 // coarse level carries it. 14 analysis pixels are 28 at full resolution.
 TEST(Harris, CoarseLevelCarriesLargeMotion) {
@@ -220,12 +153,3 @@ TEST(Harris, CoarseLevelCarriesLargeMotion) {
     EXPECT_TRUE(!l.ok || std::abs(l.motion.dx_px - truth.dx_px) > 1.0);
 }
 
-// A shaky sequence with two objects, through the Stabilizer: every frame
-// pair estimated, RMS error small.
-TEST(Harris, ShakySequenceWithMovingObjects) {
-    const SequenceError err = shaky_sequence_error(harris_only(), two_objects(), true);
-    const double rms_px = err.rms_px, rms_deg = err.rms_deg;
-    std::printf("[ errors   ] RMS %.3f px, %.4f deg\n", rms_px, rms_deg);
-    EXPECT_LT(rms_px, 0.1);
-    EXPECT_LT(rms_deg, 0.02);
-}

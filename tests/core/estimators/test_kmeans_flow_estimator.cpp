@@ -1,3 +1,5 @@
+// method=kmeans: what only the clustered dense flow does (its ground-truth
+// cases and what every method does alike: test_estimators.cpp).
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -11,63 +13,6 @@
 
 using namespace disstab;
 using namespace disstab::test;
-
-namespace {
-
-void expect_recovers_motion(const Case& tc, DenseFlowKind flow) {
-    StabilizerConfig config = estimation_only(MethodKind::KMeans);
-    config.kmeans.flow = flow;
-    CaseResult run;
-    ASSERT_NO_FATAL_FAILURE(run_case(tc, config, run));
-    const RigidTransform& truth = run.truth;
-    const MotionEstimate& e = run.estimate;
-    ASSERT_TRUE(e.ok);
-    EXPECT_NEAR(e.motion.dx_px, truth.dx_px, 0.1);
-    EXPECT_NEAR(e.motion.dy_px, truth.dy_px, 0.1);
-    EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.05);
-    EXPECT_GT(e.confidence, tc.with_object ? 0.5 : 0.8);
-}
-
-std::vector<Case> kmeans_cases() {
-    return concat({translation_cases(), rotation_cases(), {opposite_rotation_case()}, moving_object_cases()});
-}
-
-}  // namespace
-
-class KMeansRecoversMotion : public ::testing::TestWithParam<Case> {};
-
-TEST_P(KMeansRecoversMotion, WithinTolerance) { expect_recovers_motion(GetParam(), DenseFlowKind::Farneback); }
-
-INSTANTIATE_TEST_SUITE_P(Synthetic, KMeansRecoversMotion, ::testing::ValuesIn(kmeans_cases()));
-
-// flow=dis-fine (DIS down to pyramid level 1) meets the same tolerances.
-class KMeansDisFineRecoversMotion : public ::testing::TestWithParam<Case> {};
-
-TEST_P(KMeansDisFineRecoversMotion, WithinTolerance) { expect_recovers_motion(GetParam(), DenseFlowKind::DISFine); }
-
-INSTANTIATE_TEST_SUITE_P(Synthetic, KMeansDisFineRecoversMotion, ::testing::ValuesIn(kmeans_cases()));
-
-TEST(KMeansFlow, IdenticalFramesGiveZeroMotion) {
-    const cv::Mat f = synth::textured_image({320, 240}, 5);
-    KMeansFlowEstimator est({});
-    const MotionEstimate e = est.estimate(f, f);
-    ASSERT_TRUE(e.ok);
-    EXPECT_NEAR(e.motion.dx_px, 0, 1e-3);
-    EXPECT_NEAR(e.motion.dy_px, 0, 1e-3);
-    EXPECT_NEAR(e.motion.angle_rad, 0, 1e-5);
-}
-
-TEST(KMeansFlow, FlatFramesGiveNoEstimate) {
-    KMeansFlowEstimator est({});
-    expect_flat_frames_give_no_estimate(est);
-}
-
-TEST(KMeansFlow, NoiseGivesFiniteLowConfidence) {
-    KMeansFlowEstimator est({});
-    const MotionEstimate e = estimate_noise(est);
-    EXPECT_TRUE(finite(e.motion));
-    EXPECT_LT(e.confidence, 0.5);
-}
 
 // Two unrelated noise frames: a dense flow is smooth by construction, so a
 // rigid motion "agrees" with 17-28% of its vectors by chance, which used to
@@ -102,20 +47,6 @@ TEST(KMeansFlow, AlignedCheckKeepsBusyContentTrusted) {
         ASSERT_TRUE(e.ok);
         EXPECT_GT(e.confidence, 0.5);
     }
-}
-
-TEST(KMeansFlow, TinyFramesGiveNoEstimate) {
-    const cv::Mat f = synth::textured_image({12, 10}, 5);
-    KMeansFlowEstimator est({});
-    EXPECT_FALSE(est.estimate(f, f).ok);
-}
-
-TEST(KMeansFlow, Deterministic) {
-    const auto [a, b] = determinism_pair();
-    KMeansFlowEstimator e1({}), e2({});
-    const MotionEstimate m1 = e1.estimate(a, b), m2 = e2.estimate(a, b);
-    expect_same_motion(m1, m2);
-    EXPECT_EQ(m1.clusters, m2.clusters);
 }
 
 namespace {

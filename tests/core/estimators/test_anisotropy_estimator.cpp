@@ -1,3 +1,5 @@
+// method=anisotropy: what only the deck's anisotropy method does (its
+// ground-truth cases and what every method does alike: test_estimators.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,32 +13,6 @@
 
 using namespace disstab;
 using namespace disstab::test;
-
-namespace {
-
-StabilizerConfig anisotropy_only() { return estimation_only(MethodKind::Anisotropy); }
-
-}  // namespace
-
-class AnisotropyRecoversMotion : public ::testing::TestWithParam<Case> {};
-
-TEST_P(AnisotropyRecoversMotion, WithinTolerance) {
-    const Case tc = GetParam();
-    CaseResult run;
-    ASSERT_NO_FATAL_FAILURE(run_case(tc, anisotropy_only(), run));
-    const RigidTransform& truth = run.truth;
-    const MotionEstimate& e = run.estimate;
-    ASSERT_TRUE(e.ok);
-    EXPECT_NEAR(e.motion.dx_px, truth.dx_px, 0.2);
-    EXPECT_NEAR(e.motion.dy_px, truth.dy_px, 0.2);
-    EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.1);
-    EXPECT_GT(e.confidence, tc.with_object ? 0.5 : 0.7);
-    print_errors(e, truth);
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    Synthetic, AnisotropyRecoversMotion,
-    ::testing::ValuesIn(concat({translation_cases(), rotation_cases(), moving_object_cases()})));
 
 // The deck's rule alone (median translation, pivot angle) gets the rotation
 // but, under rotation, not the translation: the median vector is the motion
@@ -126,42 +102,15 @@ TEST(Anisotropy, EdgesAreNotCorners) {
     }
 }
 
-TEST(Anisotropy, IdenticalFramesGiveZeroMotion) {
-    const cv::Mat f = synth::textured_image({320, 240}, 5);
+// Sensor noise of a grey level on a flat frame is not stretched into
+// texture by the normalisation.
+TEST(Anisotropy, NoiseOfAGreyLevelIsNotTexture) {
     AnisotropyEstimator est({});
-    const MotionEstimate e = est.estimate(f, f);
-    ASSERT_TRUE(e.ok);
-    // The parabola through the SSD of an asymmetric patch is off-centre even
-    // at zero shift; the fit averages that over the corners.
-    EXPECT_NEAR(e.motion.dx_px, 0, 0.01);
-    EXPECT_NEAR(e.motion.dy_px, 0, 0.01);
-    EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), 0, 0.005);
-    EXPECT_GT(e.confidence, 0.9);
-}
-
-TEST(Anisotropy, FlatFramesGiveNoEstimate) {
-    AnisotropyEstimator est({});
-    expect_flat_frames_give_no_estimate(est);
-    // Sensor noise of a grey level on a flat frame is not stretched into
-    // texture by the normalisation.
     cv::Mat a(240, 320, CV_8UC1), b(240, 320, CV_8UC1);
     cv::RNG rng(2);
     rng.fill(a, cv::RNG::NORMAL, 128, 1.0);
     rng.fill(b, cv::RNG::NORMAL, 128, 1.0);
     EXPECT_FALSE(est.estimate(a, b).ok);
-}
-
-TEST(Anisotropy, NoiseGivesFiniteLowConfidence) {
-    AnisotropyEstimator est({});
-    const MotionEstimate e = estimate_noise(est);
-    EXPECT_TRUE(finite(e.motion));
-    EXPECT_LT(e.confidence, 0.5);
-}
-
-TEST(Anisotropy, TinyFramesGiveNoEstimate) {
-    const cv::Mat f = synth::textured_image({12, 10}, 5);
-    AnisotropyEstimator est({});
-    EXPECT_FALSE(est.estimate(f, f).ok);
 }
 
 TEST(Anisotropy, CornersAreSpreadAndBounded) {
@@ -172,9 +121,7 @@ TEST(Anisotropy, CornersAreSpreadAndBounded) {
     const auto& c = est.corners();
     EXPECT_GT(int(c.size()), o.max_corners / 2);
     EXPECT_LE(int(c.size()), o.max_corners);
-    for (std::size_t i = 0; i < c.size(); ++i)
-        for (std::size_t j = i + 1; j < c.size(); ++j)
-            EXPECT_GE(std::hypot(c[i].x - c[j].x, c[i].y - c[j].y), o.min_distance_px);
+    expect_corners_apart(c, o.min_distance_px);
 }
 
 // The deck's search window: +-20 analysis pixels are reached, further is not.
@@ -190,23 +137,3 @@ TEST(Anisotropy, SearchWindowIsTheDecks41x41) {
     EXPECT_TRUE(!far.ok || std::abs(far.motion.dx_px - 26.0) > 1.0);
 }
 
-TEST(Anisotropy, Deterministic) {
-    const auto [a, b] = determinism_pair();
-    AnisotropyEstimator e1({}), e2({});
-    const MotionEstimate m1 = e1.estimate(a, b), m2 = e2.estimate(a, b);
-    expect_same_motion(m1, m2);
-    EXPECT_EQ(m1.support, m2.support);
-    const MotionEstimate m3 = e1.estimate(a, b);
-    EXPECT_EQ(m1.motion.dx_px, m3.motion.dx_px);
-    EXPECT_EQ(m1.motion.angle_rad, m3.motion.angle_rad);
-}
-
-// A shaky sequence with two objects, through the Stabilizer: every frame
-// pair estimated, RMS error small.
-TEST(Anisotropy, ShakySequenceWithMovingObjects) {
-    const SequenceError err = shaky_sequence_error(anisotropy_only(), two_objects(), true);
-    const double rms_px = err.rms_px, rms_deg = err.rms_deg;
-    std::printf("[ errors   ] RMS %.3f px, %.4f deg\n", rms_px, rms_deg);
-    EXPECT_LT(rms_px, 0.1);
-    EXPECT_LT(rms_deg, 0.02);
-}
