@@ -24,6 +24,15 @@ void KMeansFlowEstimator::make_dis() {
     }
 }
 
+// OpenCV's DIS starts from the flow it is handed when that has the frame's
+// size (the previous pair's flow), and its instance keeps more than that
+// between calls: a restart (a cut, a seek) gets a new one and no flow, so
+// that it estimates as a new estimator would.
+void KMeansFlowEstimator::reset() {
+    make_dis();
+    flow_.release();
+}
+
 namespace {
 
 // cv::cornerMinEigenVal(img, dst, 5, 3) at one pixel at least 3 px from the

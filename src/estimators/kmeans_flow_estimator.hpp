@@ -20,6 +20,8 @@ public:
     explicit KMeansFlowEstimator(const KMeansFlowOptions& options);
 
     MotionEstimate estimate(const cv::Mat& prev_grey, const cv::Mat& curr_grey) override;
+    /// Forgets the previous pair's flow, DIS's starting point for the next pair.
+    void reset() override;
 
 private:
     void make_dis();

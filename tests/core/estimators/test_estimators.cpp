@@ -281,9 +281,15 @@ TEST_P(EstimatorContract, Deterministic) {
     const auto [a, b] = determinism_pair();
     const auto e1 = make(GetParam().method), e2 = make(GetParam().method);
     const MotionEstimate m1 = e1->estimate(a, b);
-    expect_same(m1, e2->estimate(a, b));
-    expect_same(m1, e1->estimate(a, b));
+    {
+        SCOPED_TRACE("two fresh estimators");
+        expect_same(m1, e2->estimate(a, b));
+    }
+    // A second pair may depend on the first (kmeans' DIS starts from the
+    // previous flow); after reset() nothing of it is left.
+    e1->estimate(b, a);
     e1->reset();
+    SCOPED_TRACE("after reset()");
     expect_same(m1, e1->estimate(a, b));
 }
 
