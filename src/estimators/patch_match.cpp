@@ -174,10 +174,60 @@ void f32_scan(const Search<float>& s, int cols, int rows, float* best, int* bx, 
     // above the best too, and would stop. It skips only positions the
     // search would skip; the others get their own sum.
     constexpr float kMargin = 1.0f + 1e-4f;
+    // Before that, a lower bound of eight positions' sums from row sums
+    // alone (successive elimination, Li and Salari, IEEE TIP 1995): by
+    // Cauchy-Schwarz, (sum of a row's n differences)^2 <= n * (sum of their
+    // squares), so sum over rows of (window row sum - template row sum)^2 / n
+    // never exceeds the SSD. The window's row sums at every position cost
+    // one pass; the bound then costs one subtraction per template row, where
+    // the pre-filter costs a template row's n. Its float rounding (sums of
+    // <= 16 normalised values) is far inside the 1e-3 relative + 1e-2
+    // absolute margin it is trusted with, so it too skips only positions
+    // the search would skip.
+    thread_local std::vector<float> row_sums;
+    const int sum_rows = rows + s.rows - 1;
+    const int sum_cols = (cols + 7) / 8 * 8;
+    row_sums.resize(std::size_t(sum_rows) * sum_cols);
+    for (int y = 0; y < sum_rows; ++y) {
+        const float* a = s.window + std::size_t(y) * s.stride;
+        float* out = row_sums.data() + std::size_t(y) * sum_cols;
+        for (int x0 = 0; x0 < sum_cols; x0 += 8) {
+            v8f acc = {};
+            for (int c = 0; c < s.cols; ++c) {
+                v8f va;
+                std::memcpy(&va, a + x0 + c, sizeof va);
+                acc += va;
+            }
+            std::memcpy(out + x0, &acc, sizeof acc);
+        }
+    }
+    float templ_sums[64];
+    const bool bounded = s.rows <= 64;
+    for (int r = 0; bounded && r < s.rows; ++r) {
+        const float* t = s.templ + std::size_t(r) * s.nv * 8;
+        float sum = 0;
+        for (int c = 0; c < s.cols; ++c) sum += t[c];
+        templ_sums[r] = sum;
+    }
+    const float inv_n = 1.0f / float(s.cols);
     for (int y = 0; y < rows; ++y)
         for (int x0 = 0; x0 < cols; x0 += 8) {
             const int valid = std::min(8, cols - x0);
             const float limit = *best * kMargin;
+            v8f bound = {};
+            if (bounded) {
+                for (int r = 0; r < s.rows; ++r) {
+                    v8f h;
+                    std::memcpy(&h, row_sums.data() + std::size_t(y + r) * sum_cols + x0, sizeof h);
+                    const v8f d = h - templ_sums[r];
+                    bound += d * d;
+                }
+                bound *= inv_n;
+                const float bound_limit = *best * (1.0f + 1e-3f) + 1e-2f;
+                int k = 0;
+                while (k < valid && bound[k] > bound_limit) ++k;
+                if (k == valid) continue;  // all eight above the best
+            }
             v8f pre = {};
             for (int r = 0; r < s.rows; ++r) {
                 const float* a = s.window + std::size_t(y + r) * s.stride + x0;
@@ -196,6 +246,7 @@ void f32_scan(const Search<float>& s, int cols, int rows, float* best, int* bx, 
             for (int x = x0; x < x_end; ++x) {
                 if (x == gx && y == gy) continue;
                 if (pre[x - x0] > *best * kMargin) continue;
+                if (bounded && bound[x - x0] > *best * (1.0f + 1e-3f) + 1e-2f) continue;
                 const float c = f32_cost(s, x, y, *best);
                 if (c > *best) continue;
                 if (c < *best || y < *by || (y == *by && x < *bx)) {

@@ -205,3 +205,49 @@ TEST(PatchMatch, NotOkOnTheWindowBorderOrWithoutRoom) {
     EXPECT_FALSE(match_patch(tiny, templ, {8, 8}, 5, ssd).ok);
     EXPECT_FALSE(match_patch_best(tiny, templ, {8, 8}, 5, {8, 8}).ok);
 }
+
+namespace {
+
+// The row-sum bound of the float search (successive elimination) is tight
+// on smooth texture and loose on fine: zero-mean, unit-variance float frames, as method=anisotropy matches them:
+// smooth (blurred) and fine (white noise) texture, and a shifted copy.
+void blurred_frames(double blur_px, std::uint64_t seed, cv::Mat& a, cv::Mat& b) {
+    cv::RNG rng(seed);
+    cv::Mat noise(160, 200, CV_32F);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 1);
+    if (blur_px > 0) cv::GaussianBlur(noise, noise, cv::Size(0, 0), blur_px);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(noise, mean, sd);
+    a = (noise - mean[0]) / sd[0];
+    const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0.01, 2.4, -0.01, 1, -1.7);
+    cv::warpAffine(a, b, shift, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    cv::Mat n2(a.size(), CV_32F);
+    rng.fill(n2, cv::RNG::NORMAL, 0, 0.05);
+    b += n2;
+}
+
+}  // namespace
+
+TEST(PatchMatch, BestOnlyEqualsTheFullMapOnSmoothAndFineTexture) {
+    const int half = 7, radius = 20;
+    int compared = 0;
+    for (double blur : {0.0, 1.0, 3.0}) {
+        cv::Mat a, b, ssd;
+        blurred_frames(blur, 7 + std::uint64_t(blur * 10), a, b);
+        cv::RNG rng(99);
+        for (int k = 0; k < 40; ++k) {
+            const cv::Point p(rng.uniform(half, a.cols - half), rng.uniform(half, a.rows - half));
+            const cv::Mat templ = a(cv::Rect(p.x - half, p.y - half, 2 * half + 1, 2 * half + 1));
+            const cv::Point guess = p + cv::Point(rng.uniform(-4, 5), rng.uniform(-4, 5));
+            const PatchMatch full = match_patch(b, templ, p, radius, ssd);
+            const PatchMatch best = match_patch_best(b, templ, p, radius, guess);
+            ASSERT_EQ(full.ok, best.ok) << "blur " << blur << " corner " << k;
+            if (!full.ok) continue;
+            EXPECT_EQ(full.at, best.at) << "blur " << blur << " corner " << k;
+            EXPECT_EQ(full.best_ssd, best.best_ssd);
+            EXPECT_EQ(full.position, best.position);
+            ++compared;
+        }
+    }
+    EXPECT_GT(compared, 60);
+}
