@@ -130,9 +130,13 @@ struct _GstDisstab
 };
 
 #define gst_disstab_parent_class parent_class
+/* GstPreset with GStreamer's own implementation: the presets are a keyfile
+ * installed beside the plugin's data (gst/presets/GstDisstab.prs) and users
+ * can save their own. */
 G_DEFINE_TYPE_WITH_CODE (GstDisstab, gst_disstab, GST_TYPE_VIDEO_FILTER,
     GST_DEBUG_CATEGORY_INIT (gst_disstab_debug, "disstab", 0,
-        "video stabilizer"));
+        "video stabilizer");
+    G_IMPLEMENT_INTERFACE (GST_TYPE_PRESET, NULL));
 GST_ELEMENT_REGISTER_DEFINE (disstab, "disstab", GST_RANK_NONE,
     GST_TYPE_DISSTAB);
 

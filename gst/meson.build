@@ -17,3 +17,11 @@ gstdisstab = library('gstdisstab',
 
 # Where the element tests find the plugin (GST_PLUGIN_PATH_1_0).
 gst_plugin_build_dir = meson.current_build_dir()
+
+# The presets of GstPreset (live, balanced, steadiest): GStreamer reads an
+# element type's presets from <its datadir>/gstreamer-1.0/presets, which is
+# this directory under --prefix=/usr (the Debian package); GST_PRESET_PATH
+# points elsewhere (the tests: the source tree).
+install_data('presets/GstDisstab.prs',
+  install_dir : get_option('datadir') / 'gstreamer-1.0' / 'presets')
+gst_presets_src_dir = meson.current_source_dir() / 'presets'

@@ -13,7 +13,8 @@
 #   4. as root, where mount namespaces are allowed: `apt-get install` the
 #      .deb into a throw-away overlay of /usr, /etc and /var (unshare -m;
 #      gone when the check ends) and run `gst-inspect-1.0 disstab` there
-#      with no GST_PLUGIN_PATH at all.
+#      with no GST_PLUGIN_PATH at all (and its presets, with no
+#      GST_PRESET_PATH).
 # The .deb is left in build-deb/ (or --out DIR). Takes a few minutes: not
 # part of the test suite.
 #
@@ -30,7 +31,7 @@ while [ $# -gt 0 ]; do
            mkdir -p "$2"; OUT=$(cd "$2" && pwd); shift 2 ;;
     --keep) KEEP=1; shift ;;
     --no-install-check) INSTALL_CHECK=0; shift ;;
-    -h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "build-deb.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -79,7 +80,8 @@ MULTIARCH=$(dpkg-architecture -qDEB_HOST_MULTIARCH)
 PLUGINDIR=/usr/lib/$MULTIARCH/gstreamer-1.0
 GST_SYSTEM_PLUGINDIR=$(pkg-config --variable=pluginsdir gstreamer-1.0)
 [ "$PLUGINDIR" = "$GST_SYSTEM_PLUGINDIR" ] || fail "GStreamer's plugin directory is $GST_SYSTEM_PLUGINDIR, not $PLUGINDIR"
-for f in ".$PLUGINDIR/libgstdisstab.so" ./usr/bin/disstab-stabilize ./usr/bin/disstab-metrics; do
+for f in ".$PLUGINDIR/libgstdisstab.so" ./usr/bin/disstab-stabilize ./usr/bin/disstab-metrics \
+         ./usr/share/gstreamer-1.0/presets/GstDisstab.prs; do
   dpkg-deb --contents "$DEB" | awk '{print $6}' | grep -qx "$f" || fail "$f is not in the package"
   echo "ok  $f"
 done
@@ -129,11 +131,14 @@ else
       || { tail -20 "$SCRATCH/apt.log"; exit 1; }
     grep -E "^(Setting up|Unpacking) gstreamer1.0-disstab" "$SCRATCH/apt.log"
     ls -l "$PLUGINDIR/libgstdisstab.so" /usr/bin/disstab-stabilize
-    env -u GST_PLUGIN_PATH -u GST_PLUGIN_PATH_1_0 -u GST_PLUGIN_SYSTEM_PATH -u GST_PLUGIN_SYSTEM_PATH_1_0 \
+    env -u GST_PLUGIN_PATH -u GST_PLUGIN_PATH_1_0 -u GST_PLUGIN_SYSTEM_PATH -u GST_PLUGIN_SYSTEM_PATH_1_0 -u GST_PRESET_PATH \
       GST_REGISTRY="$SCRATCH/registry-installed.bin" gst-inspect-1.0 disstab > "$SCRATCH/inspect-installed.txt"
     grep -E "^  (Filename|Version)" "$SCRATCH/inspect-installed.txt" | head -2
     # (/lib is /usr/lib on a merged-/usr system: either spelling.)
     grep -Eq "^  Filename +(/usr)?${PLUGINDIR#/usr}/libgstdisstab.so$" "$SCRATCH/inspect-installed.txt"
+    # the presets, from the installed file (no GST_PRESET_PATH either)
+    grep -A3 "^Presets:" "$SCRATCH/inspect-installed.txt"
+    for p in live balanced steadiest; do grep -q "^  \"$p\"" "$SCRATCH/inspect-installed.txt"; done
   ' || fail "the installed package: gst-inspect-1.0 disstab failed"
   echo "ok  installed with apt-get, found by gst-inspect-1.0 without GST_PLUGIN_PATH (overlay discarded)"
 fi

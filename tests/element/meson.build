@@ -20,6 +20,8 @@ element_env.set('GST_PLUGIN_PATH_1_0', gst_plugin_build_dir)
 element_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', gst_dep.get_variable('pluginsdir'))
 element_env.set('GST_REGISTRY', meson.current_build_dir() / 'registry.bin')
 element_env.set('CK_DEFAULT_TIMEOUT', '120')
+# The presets from the source tree, not an installed copy.
+element_env.set('GST_PRESET_PATH', gst_presets_src_dir)
 
 test('element-disstab', test_disstab,
   depends : gstdisstab,
@@ -91,3 +93,12 @@ if gstapp_dep.found()
     suite : 'element',
     timeout : 300)
 endif
+
+# Issue 15: GstPreset and the shipped presets.
+test_presets = executable('test_presets', 'test_presets.cpp',
+  cpp_args : ['-DDISSTAB_PRESETS_FILE="@0@"'.format(gst_presets_src_dir / 'GstDisstab.prs')],
+  dependencies : [gstcheck_dep, gst_dep])
+test('element-presets', test_presets,
+  depends : gstdisstab,
+  env : element_env,
+  suite : 'element')
