@@ -8,7 +8,10 @@
 # process, on one core with threads=1), which the machine's other load moves
 # less than wall-clock time.
 #
-# usage: bench/format-speed.sh [--build DIR] [--frames N] [--size WxH] [--props "..."]
+# Each figure is the best of --runs runs (default 2): on a shared machine
+# the other load only ever adds time.
+#
+# usage: bench/format-speed.sh [--build DIR] [--frames N] [--size WxH] [--props "..."] [--runs N]
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -16,13 +19,15 @@ BUILD=build
 FRAMES=150
 SIZE=1280x720
 PROPS="method=block"
+RUNS=2
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) BUILD=$2; shift 2 ;;
     --frames) FRAMES=$2; shift 2 ;;
     --size) SIZE=$2; shift 2 ;;
     --props) PROPS=$2; shift 2 ;;
-    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --runs) RUNS=$2; shift 2 ;;
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "format-speed.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -36,10 +41,10 @@ export GST_PLUGIN_PATH=$BUILD/gst GST_REGISTRY=$WORK/registry.bin
 formats=(I420 YV12 NV12 NV21 NV16 NV61 NV24 Y41B Y42B Y444 YUY2 YVYU UYVY GRAY8
          RGB BGR RGBA BGRA RGBx BGRx I420_10LE I422_10LE Y444_10LE P010_10LE GRAY16_LE)
 
-# CPU seconds (user + sys) of one pipeline, the best of two runs
+# CPU seconds (user + sys) of one pipeline, the best of $RUNS runs
 cpu_seconds() {
   local best="" t
-  for _ in 1 2; do
+  for _ in $(seq "$RUNS"); do
     # shellcheck disable=SC2086
     /usr/bin/time -f "%U %S" -o "$WORK/time" taskset -c 0 gst-launch-1.0 -q \
       videotestsrc num-buffers="$FRAMES" pattern=smpte horizontal-speed=3 ! \
@@ -51,16 +56,16 @@ cpu_seconds() {
   echo "$best"
 }
 
-echo "disstab $PROPS threads=1, ${W}x${H}, $FRAMES frames; load before: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "disstab $PROPS threads=1, ${W}x${H}, $FRAMES frames, best of $RUNS runs; load before: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
-echo "| format | element, ms/frame (CPU) | source alone, ms/frame |"
-echo "|---|---|---|"
+echo "| format | element, ms/frame (CPU) | element, frames per CPU-second | source alone, ms/frame |"
+echo "|---|---|---|---|"
 for f in "${formats[@]}"; do
   base=$(cpu_seconds "$f" "")
   # shellcheck disable=SC2086
   with=$(cpu_seconds "$f" "disstab $PROPS threads=1 !")
   awk -v f="$f" -v a="$with" -v b="$base" -v n="$FRAMES" \
-    'BEGIN { printf "| %s | %.2f | %.2f |\n", f, 1000 * (a - b) / n, 1000 * b / n }'
+    'BEGIN { e = 1000 * (a - b) / n; printf "| %s | %.2f | %.0f | %.2f |\n", f, e, (e > 0 ? 1000 / e : 0), 1000 * b / n }'
 done
 echo
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
