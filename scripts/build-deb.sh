@@ -18,20 +18,25 @@
 # The .deb is left in build-deb/ (or --out DIR). Takes a few minutes: not
 # part of the test suite.
 #
-# usage: scripts/build-deb.sh [--out DIR] [--keep] [--no-install-check]
+# --check-only DEB skips 1 and 2 and checks a package built before.
+#
+# usage: scripts/build-deb.sh [--out DIR] [--keep] [--no-install-check] [--check-only DEB]
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 OUT=$ROOT/build-deb
 KEEP=0
 INSTALL_CHECK=1
+CHECK_ONLY=
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) [ $# -ge 2 ] || { echo "build-deb.sh: --out needs a value" >&2; exit 2; }
            mkdir -p "$2"; OUT=$(cd "$2" && pwd); shift 2 ;;
     --keep) KEEP=1; shift ;;
     --no-install-check) INSTALL_CHECK=0; shift ;;
-    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --check-only) [ $# -ge 2 ] && [ -f "$2" ] || { echo "build-deb.sh: --check-only needs a .deb" >&2; exit 2; }
+                  CHECK_ONLY=$(cd "$(dirname "$2")" && pwd)/$(basename "$2"); shift 2 ;;
+    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "build-deb.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -40,37 +45,41 @@ step() { printf '\n== %s\n' "$*"; }
 fail() { echo "build-deb.sh: FAIL: $*" >&2; exit 1; }
 t0=$(date +%s)
 
-step "Build dependencies"
-"$ROOT/scripts/install-deps.sh"
-missing=()
-for pkg in debhelper dpkg-dev fakeroot; do
-  [ "$(dpkg-query -W -f='${db:Status-Status}' "$pkg" 2>/dev/null || true)" = installed ] || missing+=("$pkg")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  SUDO=(); [ "$(id -u)" -eq 0 ] || SUDO=(sudo)
-  "${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
-fi
-(cd "$ROOT" && dpkg-checkbuilddeps) || fail "build dependencies of debian/control are missing"
-
 SCRATCH=$(mktemp -d "${TMPDIR:-/tmp}/disstab-deb.XXXXXX")
 cleanup() { if [ "$KEEP" = 1 ]; then echo "scratch kept: $SCRATCH"; else rm -rf "$SCRATCH"; fi; }
 trap cleanup EXIT
 
-step "dpkg-buildpackage -b -us -uc (in $SCRATCH/src)"
-mkdir -p "$SCRATCH/src"
-(cd "$ROOT" && git ls-files -z --cached --others --exclude-standard | \
-   while IFS= read -r -d '' f; do [ -e "$f" ] && printf '%s\0' "$f"; done | \
-   tar --null -T - -cf -) | tar -xf - -C "$SCRATCH/src"
-(cd "$SCRATCH/src" && DEB_BUILD_OPTIONS="parallel=${JOBS:-2}" dpkg-buildpackage -b -us -uc) \
-  > "$SCRATCH/build.log" 2>&1 || { tail -40 "$SCRATCH/build.log"; fail "dpkg-buildpackage failed (log above)"; }
-tail -5 "$SCRATCH/build.log"
-shopt -s nullglob
-debs=("$SCRATCH"/gstreamer1.0-disstab_*.deb)
-[ ${#debs[@]} -eq 1 ] || fail "expected one gstreamer1.0-disstab_*.deb, got ${#debs[@]}"
-DEB=${debs[0]}
-mkdir -p "$OUT"
-cp "$DEB" "$OUT/"
-DEB=$OUT/$(basename "$DEB")
+if [ -n "$CHECK_ONLY" ]; then
+  DEB=$CHECK_ONLY
+else
+  step "Build dependencies"
+  "$ROOT/scripts/install-deps.sh"
+  missing=()
+  for pkg in debhelper dpkg-dev fakeroot; do
+    [ "$(dpkg-query -W -f='${db:Status-Status}' "$pkg" 2>/dev/null || true)" = installed ] || missing+=("$pkg")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    SUDO=(); [ "$(id -u)" -eq 0 ] || SUDO=(sudo)
+    "${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
+  fi
+  (cd "$ROOT" && dpkg-checkbuilddeps) || fail "build dependencies of debian/control are missing"
+
+  step "dpkg-buildpackage -b -us -uc (in $SCRATCH/src)"
+  mkdir -p "$SCRATCH/src"
+  (cd "$ROOT" && git ls-files -z --cached --others --exclude-standard | \
+     while IFS= read -r -d '' f; do [ -e "$f" ] && printf '%s\0' "$f"; done | \
+     tar --null -T - -cf -) | tar -xf - -C "$SCRATCH/src"
+  (cd "$SCRATCH/src" && DEB_BUILD_OPTIONS="parallel=${JOBS:-2}" dpkg-buildpackage -b -us -uc) \
+    > "$SCRATCH/build.log" 2>&1 || { tail -40 "$SCRATCH/build.log"; fail "dpkg-buildpackage failed (log above)"; }
+  tail -5 "$SCRATCH/build.log"
+  shopt -s nullglob
+  debs=("$SCRATCH"/gstreamer1.0-disstab_*.deb)
+  [ ${#debs[@]} -eq 1 ] || fail "expected one gstreamer1.0-disstab_*.deb, got ${#debs[@]}"
+  DEB=${debs[0]}
+  mkdir -p "$OUT"
+  cp "$DEB" "$OUT/"
+  DEB=$OUT/$(basename "$DEB")
+fi
 echo "package: $DEB"
 dpkg-deb --info "$DEB" | sed -n '/Package:/,/Description:/p'
 dpkg-deb --contents "$DEB"
