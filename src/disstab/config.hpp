@@ -291,8 +291,15 @@ struct CorrectionLimits {
 /// The frame's border as a check of every estimate (src/trust/border_probe.hpp).
 struct BorderProbeOptions {
     bool enabled = true;
-    double ring_fraction = 0.09;  ///< thickness of the ring, of the smaller side
-    int min_patch_px = 12;        ///< ... at least (analysis pixels)
+    /// Thickness of the ring, of the smaller side, and at least
+    /// min_patch_px analysis pixels: on a plain, noisy background the
+    /// phase correlation of 16-px patches had no say in a sixth of the
+    /// frames (then the estimate follows the object: 2.7 px RMS motion
+    /// error on the 50% object, tests/core/test_hard_scenes.cpp), 20-px
+    /// patches in all but one or two (0.33 px). Thicker than 12% reaches the
+    /// object there (4.5 px).
+    double ring_fraction = 0.10;
+    int min_patch_px = 20;
     double min_stddev_grey = 1.0; ///< flatter patches have no say
     double min_response = 0.03;   ///< weaker phase-correlation peaks have no say
     double tolerance_px = 0.75;   ///< patches agree within this (analysis pixels)

@@ -15,7 +15,7 @@ double CorrectionEasing::next(double confidence) {
 }
 
 void CorrectionEasing::reset() {
-    mean_ = 1.0;
+    mean_ = options_.high;
     gain_ = 1.0;
 }
 

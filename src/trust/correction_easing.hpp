@@ -11,7 +11,8 @@ namespace disstab {
 
 class CorrectionEasing {
 public:
-    explicit CorrectionEasing(const CorrectionEasingOptions& options = {}) : options_(options) {}
+    explicit CorrectionEasing(const CorrectionEasingOptions& options = {})
+        : options_(options), mean_(options.high) {}
 
     /// The gain (0..1) for the frame whose combined confidence is given.
     double next(double confidence);
@@ -21,7 +22,9 @@ public:
 
 private:
     CorrectionEasingOptions options_;
-    double mean_ = 1.0;  ///< starts trusting: the first frames are not eased in
+    /// Starts just trusting: the first frames are not eased in, and a path
+    /// that starts untrusted (weak texture) eases out from its first frames.
+    double mean_ = 1.0;
     double gain_ = 1.0;
 };
 

@@ -23,6 +23,7 @@ void MotionTrust::reset() {
     last_measured_.reset();
     last_trusted_.reset();
     spread_px_ = 0.0;
+    previous_ok_ = true;
 }
 
 // Temporal consistency: a camera does not change its motion arbitrarily
@@ -58,6 +59,14 @@ TrustVerdict MotionTrust::assess(const MotionEstimate& e, cv::Size size) {
         const double k = step / (options_.consistency_spreads * spread);
         v.consistency = std::exp(-0.5 * k * k);
     }
+    const double own = std::clamp(e.confidence / options_.full_confidence, 0.0, 1.0);
+    // A weak estimate right after a frame with none has nothing to be
+    // consistent with: on weak texture those are the few vectors noise
+    // happened to line up (block at 0.11-0.15 among frames of 0, each a
+    // jump of several px into the path, eased back over 10 frames). Alone
+    // it counts only as far as it is a clear majority by itself.
+    if (e.ok && !previous_ok_) v.consistency = std::min(v.consistency, own);
+    previous_ok_ = e.ok;
     // The reported confidence stays on the estimator's scale (0.5 is a
     // clear majority), only discounted by the consistency.
     v.confidence *= v.consistency;
@@ -69,7 +78,6 @@ TrustVerdict MotionTrust::assess(const MotionEstimate& e, cv::Size size) {
         const double clipped = std::min(step, options_.spread_clip * spread);
         spread_px_ = spread + options_.spread_rate * (clipped - spread);
     }
-    const double own = std::clamp(e.confidence / options_.full_confidence, 0.0, 1.0);
     if (e.ok && own * v.consistency >= 0.5) last_trusted_ = e.motion;
     return v;
 }

@@ -102,3 +102,13 @@ test('element-presets', test_presets,
   depends : gstdisstab,
   env : element_env,
   suite : 'element')
+
+# Issue 12: the hard scenes of tests/core/hard_scene_frames.hpp through the element.
+test_hard_scenes_element = executable('test_hard_scenes_element', 'test_hard_scenes.cpp',
+  include_directories : include_directories('../core'),
+  dependencies : [gstcheck_dep, gst_dep, gstbase_dep, gstvideo_dep, disstab_core_dep])
+test('element-hard_scenes', test_hard_scenes_element,
+  depends : gstdisstab,
+  env : element_env,
+  suite : 'element',
+  timeout : 300)
