@@ -137,10 +137,10 @@ gst_disstab_flow_get_type (void)
     {GST_DISSTAB_FLOW_FARNEBACK, "Farneback dense optical flow (Rahmaniar 2021)",
         "farneback"},
     {GST_DISSTAB_FLOW_DIS,
-        "DIS optical flow, ultrafast preset: several times cheaper", "dis"},
+        "DIS optical flow, ultrafast preset: the cheapest, less accurate", "dis"},
     {GST_DISSTAB_FLOW_DIS_FINE,
         "DIS optical flow down to pyramid level 1 (default): as accurate as "
-        "Farneback, about 3x faster", "dis-fine"},
+        "Farneback and cheaper (docs/performance.md)", "dis-fine"},
     {0, NULL, NULL},
   };
   static const GType type = g_enum_register_static ("GstDisstabFlow", values);
