@@ -141,7 +141,12 @@ struct KMeansFlowOptions {
     bool refine_lk = true;
     int lk_points = 150;
     int lk_window_px = 15;
-    int lk_levels = 1;              ///< pyramid levels above the analysis frame (0: none)
+    /// Pyramid levels above the analysis frame (0: none). None: LK starts
+    /// where the cluster's fitted motion puts each point, a fraction of a
+    /// pixel away, well inside its window; a coarser level cost a second
+    /// pyramid and a second pass (9.9 M against 5.4 M instructions per
+    /// frame at 320x240) at equal accuracy (docs/performance.md, issue 14).
+    int lk_levels = 0;
     int dis_preset = 0;             ///< flow=dis/dis-fine: cv::DISOpticalFlow preset (0 ultrafast, 1 fast, 2 medium)
     int dis_finest_scale = -1;      ///< flow=dis/dis-fine: finest pyramid level (-1: the preset's for dis, 1 for dis-fine)
     double inlier_threshold_px = 1.0;
