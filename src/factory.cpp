@@ -12,6 +12,8 @@
 #include "plan/held_plan.hpp"
 #include "plan/smoothed_plan.hpp"
 #include "plan/zoom_smoother.hpp"
+#include "planning/budget_clamp.hpp"
+#include "planning/constrained_planner.hpp"
 #include "smoothing/kalman_smoother.hpp"
 #include "smoothing/moving_average_smoother.hpp"
 #include "smoothing/passthrough_smoother.hpp"
@@ -77,7 +79,9 @@ std::unique_ptr<MotionEstimator> make_estimator(const StabilizerConfig& config) 
     return method;
 }
 
-std::unique_ptr<TrajectorySmoother> make_smoother(const StabilizerConfig& config) {
+namespace {
+
+std::unique_ptr<TrajectorySmoother> make_unbudgeted(const StabilizerConfig& config) {
     switch (config.smoother) {
     case SmootherKind::Kalman:
         return std::make_unique<KalmanSmoother>(config.kalman, std::max(0, config.lookahead_frames));
@@ -85,8 +89,24 @@ std::unique_ptr<TrajectorySmoother> make_smoother(const StabilizerConfig& config
         return std::make_unique<PassthroughSmoother>();
     case SmootherKind::MovingAverage:
         return std::make_unique<MovingAverageSmoother>(std::max(1, config.lookahead_frames));
+    case SmootherKind::Planner:
+        break;
     }
     throw std::invalid_argument("unknown trajectory smoother");
+}
+
+}  // namespace
+
+// The planner holds the crop budget itself; kalman and moving-average are
+// clamped into it (planning/budget_clamp.hpp); none corrects nothing.
+std::unique_ptr<TrajectorySmoother> make_smoother(const StabilizerConfig& config) {
+    if (config.smoother == SmootherKind::Planner)
+        return std::make_unique<ConstrainedPlanner>(config.planner, config.border.crop_budget,
+                                                    std::max(0, config.lookahead_frames));
+    std::unique_ptr<TrajectorySmoother> smoother = make_unbudgeted(config);
+    if (config.border.crop_budget > 0 && config.smoother != SmootherKind::None)
+        return std::make_unique<BudgetClamp>(std::move(smoother), config.border.crop_budget);
+    return smoother;
 }
 
 std::unique_ptr<EstimateCheck> make_estimate_check(const StabilizerConfig& config) {

@@ -22,6 +22,10 @@ enum class SmootherKind : int {
     Kalman = 0,  ///< causal constant-velocity Kalman filter
     None = 1,    ///< no smoothing: estimate and report only, frames pass unchanged
     MovingAverage = 2,  ///< centred boxcar over 2*lookahead+1 frames (holds lookahead frames)
+    /// The path planned inside the crop budget (src/planning/): causal with
+    /// a predicted future at lookahead 0, model-predictive over the window
+    /// otherwise, over the whole file with transform-input-mode=resmooth.
+    Planner = 3,
 };
 
 /// How the camera path is accumulated; values mirrored by the element's GEnum.
@@ -75,6 +79,12 @@ struct BorderOptions {
     /// adaptive-zoom: the target is the largest covering zoom of the last
     /// hold_frames frames, so the zoom does not follow every shake.
     int hold_frames = 15;
+    /// The crop budget, a fraction of the frame (0.08: the output shows the
+    /// central 92% of each side): every smoother keeps its corrections
+    /// inside it (src/planning/crop_budget.hpp), and border=crop with
+    /// zoom_percent 0 zooms by exactly 1 / (1 - crop_budget). 0: no budget
+    /// (corrections unbounded; crop measures its zoom over the warm-up).
+    double crop_budget = 0.0;
 };
 
 /// transform-input: what is taken from the file.
@@ -278,6 +288,26 @@ struct KalmanOptions {
     double adaptive_threshold = 0.9;   ///< one-sidedness of the innovations (0..1) that starts one
 };
 
+/// smoother=planner: the weights of the path optimisation
+/// (src/planning/path_qp.hpp) and the prediction of the causal plan. The
+/// path is in pixels (angles in radians; the optimum does not depend on the
+/// unit), the weights are relative to follow_weight.
+struct PlannerOptions {
+    double follow_weight = 1.0;         ///< pull towards the raw path (> 0)
+    double velocity_weight = 0.0;
+    double acceleration_weight = 4e3;   ///< a low-pass with its half-power period near 50 frames
+    double jerk_weight = 0.0;
+    /// Share of the budget's margin the rotation may use; the translation
+    /// gets what the planned rotation leaves.
+    double angle_share = 0.9;
+    int past_frames = 30;               ///< committed frames re-planned with the new ones (their raw path informs the plan)
+    int prediction_frames = 0;          ///< predicted frames planned beyond the known ones
+    double prediction_keep = 0.5;       ///< share of the budget a predicted frame may use
+    int fit_frames = 30;                ///< raw frames the trend of the prediction is fitted to
+    /// transform-input-mode=resmooth: the frames of the recording each plan looks ahead.
+    int recorded_horizon_frames = 90;
+};
+
 /// compensation=reference: when to give up the reference frame.
 struct ReferenceOptions {
     double min_confidence = 0.3;       ///< weaker estimates against the reference re-anchor
@@ -405,6 +435,7 @@ struct StabilizerConfig {
     BorderProbeOptions border_probe;
     MotionTrustOptions trust;
     CorrectionEasingOptions easing;
+    PlannerOptions planner;
 };
 
 /// True when changing from a to b needs a new estimator/smoother (and so a

@@ -13,6 +13,12 @@ class TrajectorySmoother {
 public:
     virtual ~TrajectorySmoother() = default;
 
+    /// The size of the frames whose paths are pushed next. Planners that keep
+    /// the correction inside a crop budget (a fraction of the frame) need it
+    /// in pixels; the others ignore it. Called before every push (cheap when
+    /// the size is the same).
+    virtual void set_frame_size(cv::Size /*size*/) {}
+
     /// Frames held back before pop_smoothed() returns the path of a pushed
     /// frame; 0 for a causal smoother.
     virtual int lookahead_frames() const = 0;

@@ -8,6 +8,9 @@ core_tests = [
   'compensator',
   'kalman_smoother',
   'moving_average_smoother',
+  'path_qp',
+  'crop_budget',
+  'constrained_planner',
   'stabilizer',
   'hard_scenes',
 ]

@@ -1,0 +1,167 @@
+#include "planning/constrained_planner.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace disstab {
+
+namespace {
+
+// acceleration_weight is for 15 frames of look-ahead. The weight of a
+// Whittaker smoother grows with the fourth power of its cut-off period, and
+// a longer look-ahead can afford a proportionally longer one (as the
+// centred Gaussian of sigma L it is measured against), so the weight is
+// scaled by (L / 15)^4, L clamped to 5..30.
+PlannerOptions for_lookahead(PlannerOptions o, int lookahead) {
+    const double l = std::clamp(double(lookahead), 5.0, 30.0) / 15.0;
+    o.acceleration_weight *= l * l * l * l;
+    return o;
+}
+
+}  // namespace
+
+ConstrainedPlanner::ConstrainedPlanner(const PlannerOptions& options, double crop_budget,
+                                       int lookahead_frames, bool scale_with_lookahead)
+    : scale_(scale_with_lookahead),
+      options_(scale_ ? for_lookahead(options, lookahead_frames) : options),
+      crop_budget_(crop_budget),
+      lookahead_(lookahead_frames) {
+    if (lookahead_ < 0) throw std::invalid_argument("look-ahead must not be negative");
+    if (!(options_.follow_weight > 0)) throw std::invalid_argument("planner follow weight must be positive");
+}
+
+void ConstrainedPlanner::set_frame_size(cv::Size size) {
+    if (size == size_) return;
+    size_ = size;
+    budget_ = CropBudget::for_frame(crop_budget_, size_);
+}
+
+void ConstrainedPlanner::retune(const StabilizerConfig& config) {
+    options_ = scale_ ? for_lookahead(config.planner, lookahead_) : config.planner;
+    crop_budget_ = config.border.crop_budget;
+    budget_ = CropBudget::for_frame(crop_budget_, size_);
+}
+
+void ConstrainedPlanner::reset() {
+    pending_.clear();
+    ready_.clear();
+    recent_.clear();
+    past_.clear();
+    warm_ = {};
+}
+
+void ConstrainedPlanner::push(const RigidTransform& raw_path) {
+    pending_.push_back(raw_path);
+    recent_.push_back(raw_path);
+    while (int(recent_.size()) > std::max(2, options_.fit_frames)) recent_.pop_front();
+    if (int(pending_.size()) > lookahead_) commit_first();
+}
+
+// The straight line fitted (least squares) to the recent raw path,
+// extrapolated `count` frames past the newest.
+std::vector<RigidTransform> ConstrainedPlanner::predicted(int count) const {
+    std::vector<RigidTransform> out(std::size_t(std::max(0, count)));
+    const int m = int(recent_.size());
+    if (m == 0 || count <= 0) return out;
+    const double t_mean = 0.5 * (m - 1);
+    double st = 0, sa = 0, sx = 0, sy = 0, ma = 0, mx = 0, my = 0;
+    for (int i = 0; i < m; ++i) {
+        ma += recent_[std::size_t(i)].angle_rad;
+        mx += recent_[std::size_t(i)].dx_px;
+        my += recent_[std::size_t(i)].dy_px;
+    }
+    ma /= m, mx /= m, my /= m;
+    for (int i = 0; i < m; ++i) {
+        const double t = i - t_mean;
+        st += t * t;
+        sa += t * (recent_[std::size_t(i)].angle_rad - ma);
+        sx += t * (recent_[std::size_t(i)].dx_px - mx);
+        sy += t * (recent_[std::size_t(i)].dy_px - my);
+    }
+    const double va = st > 0 ? sa / st : 0, vx = st > 0 ? sx / st : 0, vy = st > 0 ? sy / st : 0;
+    for (int k = 1; k <= count; ++k) {
+        const double t = (m - 1 - t_mean) + k;
+        out[std::size_t(k - 1)] = {mx + vx * t, my + vy * t, ma + va * t};
+    }
+    return out;
+}
+
+// Drop the first `count` frames of every warm-start plan: the next window
+// starts that much later.
+void ConstrainedPlanner::shift_warm_start(std::size_t count) {
+    for (auto& w : warm_) {
+        w.path.erase(w.path.begin(), w.path.begin() + std::ptrdiff_t(std::min(count, w.path.size())));
+        w.multiplier.erase(w.multiplier.begin(),
+                           w.multiplier.begin() + std::ptrdiff_t(std::min(count, w.multiplier.size())));
+    }
+}
+
+// The plan covers the recent past (re-estimated, not re-committed: it lets
+// the plan use what the past raw path shows, as a fixed-lag smoother does),
+// the frame to commit, the look-ahead and the predicted frames. The
+// committed outputs are not fed back as a fixed boundary: a re-estimate of a
+// past frame differs a little from what was committed, and tying later
+// plans to the committed value turned that difference into a kink that came
+// back, larger, each time the frame left the window.
+void ConstrainedPlanner::commit_first() {
+    std::vector<RigidTransform> raw(past_.begin(), past_.end());
+    raw.insert(raw.end(), pending_.begin(), pending_.end());
+    std::vector<double> keep(raw.size(), 1.0);
+    for (const RigidTransform& p : predicted(options_.prediction_frames)) {
+        raw.push_back(p);
+        keep.push_back(std::clamp(options_.prediction_keep, 0.01, 1.0));
+    }
+    const std::vector<RigidTransform> plan = plan_path(raw, keep, PlanHistory{}, options_, budget_, &warm_);
+    const RigidTransform committed = plan[past_.size()];
+    ready_.push_back(committed);
+    past_.push_back(pending_.front());
+    pending_.pop_front();
+    if (int(past_.size()) > std::max(0, options_.past_frames)) {
+        past_.pop_front();
+        shift_warm_start(1);
+    }
+}
+
+// End of stream: the frames still held get the plan over what is known, all
+// committed at once (there is no future to wait for).
+void ConstrainedPlanner::drain() {
+    if (pending_.empty()) return;
+    std::vector<RigidTransform> raw(past_.begin(), past_.end());
+    raw.insert(raw.end(), pending_.begin(), pending_.end());
+    const std::vector<RigidTransform> plan =
+        plan_path(raw, std::vector<double>(raw.size(), 1.0), PlanHistory{}, options_, budget_, &warm_);
+    for (std::size_t k = past_.size(); k < plan.size(); ++k) {
+        ready_.push_back(plan[k]);
+        past_.push_back(pending_.front());
+        pending_.pop_front();
+    }
+    while (int(past_.size()) > std::max(0, options_.past_frames)) past_.pop_front();
+    warm_ = {};
+}
+
+std::optional<RigidTransform> ConstrainedPlanner::pop_smoothed() {
+    if (ready_.empty()) return std::nullopt;
+    const RigidTransform r = ready_.front();
+    ready_.pop_front();
+    return r;
+}
+
+std::vector<RigidTransform> plan_recorded_path(const std::vector<RigidTransform>& raw,
+                                               const PlannerOptions& options, double crop_budget,
+                                               cv::Size frame_size) {
+    PlannerOptions o = options;
+    o.prediction_frames = 0;
+    ConstrainedPlanner planner(o, crop_budget, std::max(1, options.recorded_horizon_frames), false);
+    planner.set_frame_size(frame_size);
+    std::vector<RigidTransform> out;
+    out.reserve(raw.size());
+    for (const RigidTransform& r : raw) {
+        planner.push(r);
+        while (auto p = planner.pop_smoothed()) out.push_back(*p);
+    }
+    planner.drain();
+    while (auto p = planner.pop_smoothed()) out.push_back(*p);
+    return out;
+}
+
+}  // namespace disstab

@@ -1,0 +1,86 @@
+#include "planning/path_planner.hpp"
+
+#include <cmath>
+
+namespace disstab {
+
+void PlanHistory::add(const RigidTransform& c) {
+    const double v[3] = {c.angle_rad, c.dx_px, c.dy_px};
+    for (int i = 0; i < 3; ++i) {
+        values[std::size_t(i)].push_back(v[i]);
+        if (values[std::size_t(i)].size() > 3) values[std::size_t(i)].erase(values[std::size_t(i)].begin());
+    }
+}
+
+void PlanHistory::clear() {
+    for (auto& v : values) v.clear();
+}
+
+PathWeights path_weights(const PlannerOptions& o) {
+    PathWeights w;
+    w.follow = o.follow_weight;
+    w.velocity = o.velocity_weight;
+    w.acceleration = o.acceleration_weight;
+    w.jerk = o.jerk_weight;
+    return w;
+}
+
+std::vector<RigidTransform> plan_path(const std::vector<RigidTransform>& raw,
+                                      const std::vector<double>& keep, const PlanHistory& history,
+                                      const PlannerOptions& options, const CropBudget& budget,
+                                      std::array<PathSolution, 3>* warm) {
+    const std::size_t n = raw.size();
+    std::vector<RigidTransform> out(n);
+    if (n == 0) return out;
+    PathProblem pb;
+    pb.weights = path_weights(options);
+    pb.ref.resize(n);
+    pb.lo.resize(n);
+    pb.hi.resize(n);
+    auto solve = [&](int component) {
+        pb.history = history.values[std::size_t(component)];
+        PathSolution* w = warm ? &(*warm)[std::size_t(component)] : nullptr;
+        PathSolution s = solve_path(pb, w);
+        if (w) *w = s;
+        return s.path;
+    };
+
+    // The angle: within its share of the budget around the raw angle.
+    const double max_angle =
+        budget.limited ? std::clamp(options.angle_share, 0.0, 1.0) * budget.max_angle_rad() : HUGE_VAL;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double half = max_angle * keep[k];
+        pb.ref[k] = raw[k].angle_rad;
+        pb.lo[k] = raw[k].angle_rad - half;
+        pb.hi[k] = raw[k].angle_rad + half;
+    }
+    const std::vector<double> angle = solve(0);
+
+    // x and y: the correction's translation is U - R(angle - raw angle) T,
+    // so the path's translation U lies within the room around R(...) T.
+    std::vector<cv::Point2d> centre(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const double a = angle[k] - raw[k].angle_rad;
+        const double cs = std::cos(a), sn = std::sin(a);
+        centre[k] = {cs * raw[k].dx_px - sn * raw[k].dy_px, sn * raw[k].dx_px + cs * raw[k].dy_px};
+    }
+    for (int component = 1; component <= 2; ++component) {
+        for (std::size_t k = 0; k < n; ++k) {
+            const double a = angle[k] - raw[k].angle_rad;
+            const double c = component == 1 ? centre[k].x : centre[k].y;
+            const double room = (component == 1 ? budget.room_x_px(a) : budget.room_y_px(a)) * keep[k];
+            pb.ref[k] = c;
+            pb.lo[k] = c - room;
+            pb.hi[k] = c + room;
+        }
+        const std::vector<double> p = solve(component);
+        for (std::size_t k = 0; k < n; ++k) (component == 1 ? out[k].dx_px : out[k].dy_px) = p[k];
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+        out[k].angle_rad = angle[k];
+        out[k] = within_budget(out[k], raw[k], budget);  // rounding only: the bounds already hold it
+    }
+    return out;
+}
+
+}  // namespace disstab

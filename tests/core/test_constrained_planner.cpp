@@ -1,0 +1,233 @@
+// smoother=planner (src/planning/constrained_planner.hpp) and the budget
+// clamp of the other smoothers, on known true camera paths.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "disstab/factory.hpp"
+#include "path_metrics.hpp"
+#include "planning/constrained_planner.hpp"
+#include "planning/path_planner.hpp"
+#include "synthetic/synthetic_scene.hpp"
+
+using namespace disstab;
+
+namespace {
+
+const cv::Size kSize(640, 480);
+
+std::vector<RigidTransform> run(TrajectorySmoother& s, const std::vector<RigidTransform>& raw,
+                                int* max_held = nullptr) {
+    std::vector<RigidTransform> out;
+    s.set_frame_size(kSize);
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+        s.push(raw[i]);
+        while (auto r = s.pop_smoothed()) out.push_back(*r);
+        if (max_held) *max_held = std::max(*max_held, int(i + 1 - out.size()));
+    }
+    s.drain();
+    while (auto r = s.pop_smoothed()) out.push_back(*r);
+    return out;
+}
+
+// The raw path a stabilizer measures from true camera poses.
+std::vector<RigidTransform> raw_path(const std::vector<RigidTransform>& poses) {
+    std::vector<RigidTransform> raw;
+    for (const auto& p : poses) raw.push_back(compose(p, inverse(poses.front())));
+    return raw;
+}
+
+// High-pass RMS (+-15 frames) of the output path's frame corners relative to
+// the intended path: the true residual jitter of docs/metrics.md.
+double true_jitter(const std::vector<RigidTransform>& out, const std::vector<RigidTransform>& poses,
+                   const std::vector<RigidTransform>& intended) {
+    const double ex = (kSize.width - 1) * 0.5, ey = (kSize.height - 1) * 0.5;
+    double total = 0;
+    for (const cv::Point2d corner : {cv::Point2d(-ex, -ey), cv::Point2d(ex, -ey), cv::Point2d(-ex, ey),
+                                     cv::Point2d(ex, ey)}) {
+        std::vector<double> x, y;
+        for (std::size_t i = 0; i < out.size(); ++i) {
+            const RigidTransform d = compose(out[i], compose(poses.front(), inverse(intended[i])));
+            const cv::Point2d q = apply(d, corner, {0, 0});
+            x.push_back(q.x);
+            y.push_back(q.y);
+        }
+        total += std::pow(test::high_pass_rms(x, 15), 2) + std::pow(test::high_pass_rms(y, 15), 2);
+    }
+    return std::sqrt(total / 4);
+}
+
+// A centred Gaussian (sigma = L) over +-L frames, the window shrinking
+// symmetrically at the ends: the reference smoother of each look-ahead.
+std::vector<RigidTransform> centred_gaussian(const std::vector<RigidTransform>& raw, int l) {
+    const int n = int(raw.size());
+    std::vector<RigidTransform> out(raw.size());
+    for (int i = 0; i < n; ++i) {
+        const int r = std::min({l, i, n - 1 - i});
+        double w = 0, x = 0, y = 0, a = 0;
+        for (int j = i - r; j <= i + r; ++j) {
+            const double g = std::exp(-0.5 * std::pow(double(j - i) / l, 2));
+            w += g, x += g * raw[j].dx_px, y += g * raw[j].dy_px, a += g * raw[j].angle_rad;
+        }
+        out[i] = {x / w, y / w, a / w};
+    }
+    return out;
+}
+
+synth::ShakeProfile handheld() {
+    synth::ShakeProfile p;
+    p.jitter_px = 2.5;
+    p.jitter_deg = 0.35;
+    p.correlation_frames = 3.0;
+    p.vibration_hz = 1.8;
+    p.vibration_px = {1.0, 3.5};
+    p.vibration_deg = 0.3;
+    p.pan_px_per_frame = {0.6, 0.0};
+    p.sway_px = 12.0;
+    p.sway_period_frames = 150.0;
+    p.seed = 7926;
+    return p;
+}
+
+StabilizerConfig planner_config(int lookahead, double budget) {
+    StabilizerConfig c;
+    c.smoother = SmootherKind::Planner;
+    c.lookahead_frames = lookahead;
+    c.border.crop_budget = budget;
+    return c;
+}
+
+}  // namespace
+
+TEST(ConstrainedPlanner, LookaheadIsTheDelay) {
+    for (int l : {0, 1, 15, 30}) {
+        auto s = make_smoother(planner_config(l, 0.08));
+        EXPECT_EQ(s->lookahead_frames(), l);
+        int held = 0;
+        const auto out = run(*s, std::vector<RigidTransform>(100), &held);
+        EXPECT_EQ(held, l);
+        EXPECT_EQ(out.size(), 100u);  // pops == pushes after drain
+    }
+}
+
+TEST(ConstrainedPlanner, FollowsAConstantPanWithoutDrift) {
+    std::vector<RigidTransform> pan;
+    for (int i = 0; i < 300; ++i) pan.push_back({2.5 * i, -1.0 * i, 0.0005 * i});
+    for (int l : {0, 15}) {
+        auto s = make_smoother(planner_config(l, 0.08));
+        const auto out = run(*s, pan);
+        for (int i = 100; i < 300; ++i) {
+            EXPECT_NEAR(out[i].dx_px, pan[i].dx_px, 0.05) << "L " << l << " frame " << i;
+            EXPECT_NEAR(out[i].dy_px, pan[i].dy_px, 0.05) << "L " << l << " frame " << i;
+            EXPECT_NEAR(out[i].angle_rad, pan[i].angle_rad, 1e-4) << "L " << l << " frame " << i;
+        }
+    }
+}
+
+TEST(ConstrainedPlanner, StaysInsideTheBudgetOnStrongShake) {
+    synth::ShakeProfile p;
+    p.jitter_px = 10.0;
+    p.jitter_deg = 1.5;
+    p.correlation_frames = 2.0;
+    p.pan_px_per_frame = {0.5, 0.0};
+    const auto raw = raw_path(synth::camera_path(p, 300));
+    for (double b : {0.05, 0.1}) {
+        const CropBudget budget = CropBudget::for_frame(b, kSize);
+        for (int l : {0, 15, 30}) {
+            auto s = make_smoother(planner_config(l, b));
+            const auto out = run(*s, raw);
+            ASSERT_EQ(out.size(), raw.size());
+            for (std::size_t i = 0; i < raw.size(); ++i)
+                EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << "b " << b << " L " << l << " frame " << i;
+        }
+        const auto whole = plan_recorded_path(raw, PlannerOptions{}, b, kSize);
+        for (std::size_t i = 0; i < raw.size(); ++i) EXPECT_TRUE(budget.holds(compose(whole[i], inverse(raw[i]))));
+    }
+}
+
+TEST(ConstrainedPlanner, FollowsAStepInVelocity) {
+    // Still, then a 3 px/frame pan from frame 100: after the turn the output
+    // moves with the pan and is never more than the budget's margin behind.
+    // The causal plan (no look-ahead) turns only when the bound forces it
+    // and then overshoots: it rings around the pan's speed for a while.
+    std::vector<RigidTransform> raw;
+    for (int i = 0; i < 300; ++i) raw.push_back({i < 100 ? 0.0 : 3.0 * (i - 100), 0, 0});
+    const CropBudget budget = CropBudget::for_frame(0.08, kSize);
+    for (int l : {0, 15, 30}) {
+        auto s = make_smoother(planner_config(l, 0.08));
+        const auto out = run(*s, raw);
+        for (int i = 0; i < 300; ++i) EXPECT_LE(std::fabs(out[i].dx_px - raw[i].dx_px), budget.margin_x_px + 1e-6);
+        const double tolerance = l == 0 ? 0.5 : 0.05;
+        for (int i = 200; i < 300; ++i)
+            EXPECT_NEAR(out[i].dx_px - out[i - 1].dx_px, 3.0, tolerance) << "L " << l << " frame " << i;
+        // The turn is gentler than the raw path's: no acceleration above the step's 3 px/frame^2.
+        for (int i = 2; i < 300; ++i)
+            EXPECT_LE(std::fabs(out[i].dx_px - 2 * out[i - 1].dx_px + out[i - 2].dx_px), 3.0 + 1e-6) << i;
+    }
+}
+
+TEST(ConstrainedPlanner, SteadierThanTheCentredGaussianOfTheSameLookahead) {
+    const synth::ShakeProfile p = handheld();
+    const int n = 300;
+    const auto poses = synth::camera_path(p, n);
+    const auto intended = synth::intended_path(p, n);
+    const auto raw = raw_path(poses);
+    for (int l : {15, 30}) {
+        const auto gauss = centred_gaussian(raw, l);
+        // The Gaussian's crop: the largest margin its corrections use.
+        double needed = 0;
+        for (int i = 0; i < n; ++i) {
+            const RigidTransform c = compose(gauss[i], inverse(raw[i]));
+            const CropBudget unit = CropBudget::for_frame(1.0, kSize);
+            needed = std::max({needed, (std::fabs(c.dx_px) + std::fabs(c.angle_rad) * unit.lever_x_px) / unit.margin_x_px,
+                               (std::fabs(c.dy_px) + std::fabs(c.angle_rad) * unit.lever_y_px) / unit.margin_y_px});
+        }
+        auto s = make_smoother(planner_config(l, needed));
+        const double planner = true_jitter(run(*s, raw), poses, intended);
+        const double reference = true_jitter(gauss, poses, intended);
+        EXPECT_LT(planner, reference) << "L " << l << " budget " << needed;
+    }
+}
+
+TEST(ConstrainedPlanner, RecordedPathSteadierThanTheWindow) {
+    const synth::ShakeProfile p = handheld();
+    const int n = 300;
+    const auto poses = synth::camera_path(p, n);
+    const auto intended = synth::intended_path(p, n);
+    const auto raw = raw_path(poses);
+    auto s = make_smoother(planner_config(15, 0.08));
+    const double windowed = true_jitter(run(*s, raw), poses, intended);
+    const double whole = true_jitter(plan_recorded_path(raw, PlannerOptions{}, 0.08, kSize), poses, intended);
+    EXPECT_LT(whole, windowed);
+}
+
+TEST(ConstrainedPlanner, ResetForgetsThePath) {
+    auto s = make_smoother(planner_config(5, 0.08));
+    run(*s, std::vector<RigidTransform>(20, RigidTransform{50, 0, 0}));
+    s->reset();
+    const auto out = run(*s, std::vector<RigidTransform>(20));
+    for (const auto& r : out) EXPECT_NEAR(r.dx_px, 0.0, 1e-9);
+}
+
+TEST(BudgetClamp, KalmanAndMovingAverageStayInsideTheBudget) {
+    synth::ShakeProfile p;
+    p.jitter_px = 10.0;
+    p.jitter_deg = 1.5;
+    p.pan_px_per_frame = {3.0, 0.0};
+    p.pan_start_frame = 50;
+    const auto raw = raw_path(synth::camera_path(p, 200));
+    const CropBudget budget = CropBudget::for_frame(0.05, kSize);
+    for (SmootherKind kind : {SmootherKind::Kalman, SmootherKind::MovingAverage}) {
+        for (int l : {0, 10}) {
+            StabilizerConfig c;
+            c.smoother = kind;
+            c.lookahead_frames = l;
+            c.border.crop_budget = 0.05;
+            auto s = make_smoother(c);
+            const auto out = run(*s, raw);
+            ASSERT_EQ(out.size(), raw.size());
+            for (std::size_t i = 0; i < raw.size(); ++i)
+                EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << int(kind) << " L " << l << " " << i;
+        }
+    }
+}
