@@ -66,6 +66,8 @@ static_assert ((int) GST_DISSTAB_SMOOTHER_NONE ==
 static_assert ((int) GST_DISSTAB_SMOOTHER_MOVING_AVERAGE ==
     (int) disstab::SmootherKind::MovingAverage,
     "GstDisstabSmoother != SmootherKind");
+static_assert ((int) GST_DISSTAB_SMOOTHER_PLANNER ==
+    (int) disstab::SmootherKind::Planner, "GstDisstabSmoother != SmootherKind");
 
 GType
 gst_disstab_method_get_type (void)
@@ -105,6 +107,10 @@ gst_disstab_smoother_get_type (void)
     {GST_DISSTAB_SMOOTHER_MOVING_AVERAGE,
         "Centred moving average (boxcar) over 2*lookahead+1 frames; "
         "holds lookahead frames", "moving-average"},
+    {GST_DISSTAB_SMOOTHER_PLANNER,
+        "Path planned inside crop-budget: re-planned every frame over "
+        "lookahead frames (and the whole file with transform-input-mode="
+        "resmooth)", "planner"},
     {0, NULL, NULL},
   };
   static const GType type =

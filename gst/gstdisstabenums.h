@@ -50,6 +50,10 @@ typedef enum
  * @GST_DISSTAB_SMOOTHER_MOVING_AVERAGE: centred moving average (boxcar) of
  *   the camera path over 2 * lookahead + 1 frames; holds lookahead frames,
  *   at least 1 (the 3-frame boxcar).
+ * @GST_DISSTAB_SMOOTHER_PLANNER: the output path planned as an optimisation
+ *   inside #GstDisstab:crop-budget, re-planned every frame over the last 30
+ *   frames and the next lookahead frames; with transform-input-mode=resmooth
+ *   over the recorded path, with no latency.
  *
  * How the intended camera path is derived from the measured one.
  * Numerically identical to disstab::SmootherKind.
@@ -59,6 +63,7 @@ typedef enum
   GST_DISSTAB_SMOOTHER_KALMAN = 0,
   GST_DISSTAB_SMOOTHER_NONE = 1,
   GST_DISSTAB_SMOOTHER_MOVING_AVERAGE = 2,
+  GST_DISSTAB_SMOOTHER_PLANNER = 3,
 } GstDisstabSmoother;
 
 /**

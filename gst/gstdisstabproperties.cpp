@@ -159,6 +159,10 @@ namespace
       "What the output shows where the corrected frame has no source pixel",
       CONFIG (border.kind), gst_disstab_border_get_type, 0, 0, PLAYING,
       nullptr},
+    {"crop-budget", "Crop budget",
+      "Fraction of the frame the correction may crop, honoured by every "
+      "smoother; border=crop zooms by 1/(1 - crop-budget) (0: no bound)",
+      CONFIG (border.crop_budget), nullptr, 0.0, 0.5, PLAYING, nullptr},
     {"zoom-percent", "Zoom percent",
       "border=crop: the zoom in percent, 0 to measure it over the first 30 "
       "frames; border=adaptive-zoom: the largest zoom (0: 50)",

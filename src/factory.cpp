@@ -104,7 +104,9 @@ std::unique_ptr<TrajectorySmoother> make_smoother(const StabilizerConfig& config
         return std::make_unique<ConstrainedPlanner>(config.planner, config.border.crop_budget,
                                                     std::max(0, config.lookahead_frames));
     std::unique_ptr<TrajectorySmoother> smoother = make_unbudgeted(config);
-    if (config.border.crop_budget > 0 && config.smoother != SmootherKind::None)
+    // Wrapped even with no budget (a no-op then), so that a budget set in
+    // PLAYING applies at once (retune).
+    if (config.smoother != SmootherKind::None)
         return std::make_unique<BudgetClamp>(std::move(smoother), config.border.crop_budget);
     return smoother;
 }

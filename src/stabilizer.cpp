@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/transform_log.hpp"
+#include "planning/constrained_planner.hpp"
 #include "util/worker_pool.hpp"
 #include "warp/affine_compensator.hpp"
 
@@ -30,6 +31,7 @@ void Stabilizer::build() {
     correction_.configure(config_);
     input_.reset();
     warned_input_ = false;
+    recorded_plan_.clear();
     if (!config_.transform_input.empty())
         input_ = std::make_unique<TransformLog>(TransformLog::read(config_.transform_input));
     restart();
@@ -97,7 +99,9 @@ void Stabilizer::restart() {
 
 // transform-input=correction decides every frame at once.
 int Stabilizer::latency_frames() const {
-    if (input_ && config_.transform_input_mode == TransformInputMode::Correction) return 0;
+    if (input_ && (config_.transform_input_mode == TransformInputMode::Correction ||
+                   config_.smoother == SmootherKind::Planner))
+        return 0;
     return stages_.planner->lookahead_frames();
 }
 
@@ -212,7 +216,39 @@ void Stabilizer::push_from_file(FrameResult& result) {
     // frame the writer did not analyse started a new path there.
     if (!rec->analysed) discontinuity();
     stages_.camera_path->set({denormalised(rec->raw, size), 1.0});
+    if (config_.smoother == SmootherKind::Planner) {
+        // Two-pass: the whole recorded path is planned once, so the frame
+        // is decided now (no latency).
+        result.raw_path = denormalised(rec->raw, size);
+        result.raw_zoom = 1.0;
+        result.smoothed_path = recorded_plan(size)[std::size_t(rec - input_->records().data())];
+        correction_.decide(result);
+        queue_.push_back({result, true});
+        return;
+    }
     plan(result);
+}
+
+// transform-input-mode=resmooth with smoother=planner: the planned path of
+// every record of the file at this frame size, each run of analysed records
+// (a path restarts at a record the writer did not analyse) planned whole.
+const std::vector<RigidTransform>& Stabilizer::recorded_plan(cv::Size size) {
+    if (size == recorded_plan_size_ && !recorded_plan_.empty()) return recorded_plan_;
+    const std::vector<TransformRecord>& records = input_->records();
+    recorded_plan_.assign(records.size(), RigidTransform{});
+    std::size_t start = 0;
+    while (start < records.size()) {
+        std::size_t end = start + 1;
+        while (end < records.size() && records[end].analysed) ++end;
+        std::vector<RigidTransform> raw;
+        for (std::size_t i = start; i < end; ++i) raw.push_back(denormalised(records[i].raw, size));
+        const std::vector<RigidTransform> plan =
+            plan_recorded_path(raw, config_.planner, config_.border.crop_budget, size);
+        std::copy(plan.begin(), plan.end(), recorded_plan_.begin() + std::ptrdiff_t(start));
+        start = end;
+    }
+    recorded_plan_size_ = size;
+    return recorded_plan_;
 }
 
 // Scaled first, the luma taken after (src/luma_source.cpp).

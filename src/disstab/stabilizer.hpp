@@ -100,6 +100,7 @@ private:
     void log(LogLevel level, const std::string& text) const;
     void push_analysed(FrameResult& result, const cv::Mat& frame, LumaSource source);
     void push_from_file(FrameResult& result);
+    const std::vector<RigidTransform>& recorded_plan(cv::Size size);
     void plan(FrameResult& result);
     void decide_planned();
     void analysis_frame(const cv::Mat& frame, LumaSource source, cv::Size size);
@@ -117,6 +118,8 @@ private:
     std::string writer_path_;
     std::unique_ptr<TransformLog> input_;  ///< transform-input: the motion source
     bool warned_input_ = false;
+    std::vector<RigidTransform> recorded_plan_;  ///< resmooth + planner: per record of input_
+    cv::Size recorded_plan_size_;
     cv::Mat prev_analysis_, curr_analysis_, scratch_;
     bool have_prev_ = false;
     bool warned_small_ = false;

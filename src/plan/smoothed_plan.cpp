@@ -6,6 +6,7 @@ SmoothedPlan::SmoothedPlan(std::unique_ptr<TrajectorySmoother> rigid, std::uniqu
     : rigid_(std::move(rigid)), zoom_(std::move(zoom)) {}
 
 void SmoothedPlan::push(const ZoomedTransform& raw_path, cv::Size size) {
+    rigid_->set_frame_size(size);  // the crop budget is a fraction of it
     rigid_->push(raw_path.rigid);
     if (zoom_) zoom_->push(raw_path.zoom, size);
     pushed_.push_back({raw_path.zoom, size});

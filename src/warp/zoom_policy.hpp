@@ -23,6 +23,8 @@ double covering_zoom(const RigidTransform& correction, cv::Size full_size, doubl
 /// correction, multiplying any zoom the correction has of its own):
 ///
 /// - crop, zoom_percent > 0: 1 + zoom_percent/100, fixed.
+/// - crop, automatic, with a crop budget: 1 / (1 - crop_budget), fixed (every
+///   smoother keeps its corrections inside the budget).
 /// - crop, automatic, with max-shift-x, max-shift-y and max-angle all set:
 ///   the covering zoom of the largest correction the limits allow (the
 ///   corners of the limit box), fixed from the first frame.

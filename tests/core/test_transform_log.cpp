@@ -17,6 +17,8 @@
 
 #include "disstab/stabilizer.hpp"
 #include "io/transform_log.hpp"
+#include "planning/constrained_planner.hpp"
+#include "planning/crop_budget.hpp"
 #include "synthetic/synthetic_scene.hpp"
 
 using namespace disstab;
@@ -330,6 +332,38 @@ TEST(TransformLog, ResmoothModeSmoothsTheFilesRawPath) {
         differs = std::max(differs, std::abs(offline[i].correction.dx_px - original[i].correction.dx_px));
     }
     EXPECT_GT(differs, 0.5);
+}
+
+// Resmooth with smoother=planner: the whole recorded path is planned at the
+// first frame, so there is no latency and every frame pops at once; the
+// corrections stay inside the crop budget, and the path is the plan of the
+// file's raw path (plan_recorded_path), frame for frame.
+TEST(TransformLog, ResmoothWithThePlannerPlansTheWholeFile) {
+    TempFile f("plan.csv");
+    const auto frames = shaky_clip({640, 480}, 40);
+    StabilizerConfig write_cfg;
+    write_cfg.transform_output = f.path;
+    const auto original = run(write_cfg, frames);
+
+    StabilizerConfig read_cfg;
+    read_cfg.transform_input = f.path;
+    read_cfg.transform_input_mode = TransformInputMode::Resmooth;
+    read_cfg.smoother = SmootherKind::Planner;
+    read_cfg.lookahead_frames = 15;  // not needed: the file holds the future
+    read_cfg.border.crop_budget = 0.06;
+    Stabilizer s(read_cfg);
+    EXPECT_EQ(s.latency_frames(), 0);
+    std::vector<RigidTransform> raw;
+    for (const auto& r : original) raw.push_back(r.raw_path);
+    const auto plan = plan_recorded_path(raw, read_cfg.planner, 0.06, {640, 480});
+    const CropBudget budget = CropBudget::for_frame(0.06, {640, 480});
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        s.push(frames[i], LumaSource::Grey);
+        const auto r = s.pop();
+        ASSERT_TRUE(r.has_value()) << i;
+        EXPECT_TRUE(budget.holds(r->correction)) << i;
+        expect_near(r->smoothed_path, plan[i], 1e-6, "planned path");
+    }
 }
 
 // Frames the file has no record for pass uncorrected, with one warning.

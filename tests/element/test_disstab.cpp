@@ -654,17 +654,21 @@ GST_START_TEST(test_moving_average_holds_lookahead) {
 GST_END_TEST;
 
 // kalman lookahead=5 is a fixed-lag smoother holding 5 frames; lookahead=0
-// is causal. Set before the element starts: the latency is right before the
-// first frame.
-static const int kKalmanLookahead[] = {5, 0};
+// is causal; planner holds its look-ahead the same way. Set before the
+// element starts: the latency is right before the first frame.
+static const struct {
+    const char* smoother;
+    int lookahead;
+} kLookaheads[] = {{"kalman", 5}, {"kalman", 0}, {"planner", 5}, {"planner", 0}};
 
 GST_START_TEST(test_kalman_lookahead_latency) {
-    const int lookahead = kKalmanLookahead[__i__];
+    const char* smoother = kLookaheads[__i__].smoother;
+    const int lookahead = kLookaheads[__i__].lookahead;
     const int n = 10;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 320, 240);
     const Shaky seq = shaky({320, 240}, n, false);
     const std::string value = std::to_string(lookahead);
-    Stream run(info, {{"smoother", "kalman"}, {"lookahead", value.c_str()}}, true);
+    Stream run(info, {{"smoother", smoother}, {"lookahead", value.c_str()}, {"crop-budget", "0.08"}}, true);
     const GstClockTime upstream = 10 * GST_MSECOND;
     gst_harness_set_upstream_latency(run.harness(), upstream);
 
@@ -683,8 +687,8 @@ GST_START_TEST(test_kalman_lookahead_latency) {
     GstClockTime min, max;
     gst_query_parse_latency(q, &live, &min, &max);
     gst_query_unref(q);
-    printf("test_kalman_lookahead_latency: lookahead=%d -> latency %" GST_TIME_FORMAT " (upstream %" GST_TIME_FORMAT
-           ")\n", lookahead, GST_TIME_ARGS(min), GST_TIME_ARGS(upstream));
+    printf("test_kalman_lookahead_latency: smoother=%s lookahead=%d -> latency %" GST_TIME_FORMAT " (upstream %" GST_TIME_FORMAT
+           ")\n", smoother, lookahead, GST_TIME_ARGS(min), GST_TIME_ARGS(upstream));
     fail_unless(live);
     fail_unless_equals_uint64(min, upstream + frames_latency(lookahead));
     if (lookahead == 5) fail_unless_equals_uint64(min - upstream, 166666667);  // 5/30 s, rounded up
@@ -695,7 +699,7 @@ GST_START_TEST(test_kalman_lookahead_latency) {
     fail_unless_equals_int(tail.size(), lookahead);
     out.insert(out.end(), tail.begin(), tail.end());
     fail_unless_equals_int(out.size(), n);
-    for (size_t i = 0; i < out.size(); ++i) check_stamped(out[i], i, "kalman", i);
+    for (size_t i = 0; i < out.size(); ++i) check_stamped(out[i], i, smoother, i);
     fail_unless_equals_int(run.count(GST_MESSAGE_ERROR), 0);
     unref_all(out);
 }
@@ -1255,7 +1259,7 @@ static Suite* disstab_suite(void) {
 
     suite_add_tcase(s, lookahead);
     tcase_add_test(lookahead, test_moving_average_holds_lookahead);
-    tcase_add_loop_test(lookahead, test_kalman_lookahead_latency, 0, G_N_ELEMENTS(kKalmanLookahead));
+    tcase_add_loop_test(lookahead, test_kalman_lookahead_latency, 0, G_N_ELEMENTS(kLookaheads));
     tcase_add_test(lookahead, test_lookahead_change_while_streaming);
     tcase_add_test(lookahead, test_flush_drops_held_frames);
     tcase_add_test(lookahead, test_discont_keeps_held_frames);
