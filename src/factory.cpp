@@ -12,8 +12,8 @@
 #include "plan/held_plan.hpp"
 #include "plan/smoothed_plan.hpp"
 #include "plan/zoom_smoother.hpp"
-#include "planning/budget_clamp.hpp"
-#include "planning/constrained_planner.hpp"
+#include "plan/budget_clamp.hpp"
+#include "plan/constrained_planner.hpp"
 #include "smoothing/kalman_smoother.hpp"
 #include "smoothing/moving_average_smoother.hpp"
 #include "smoothing/passthrough_smoother.hpp"
@@ -98,7 +98,7 @@ std::unique_ptr<TrajectorySmoother> make_unbudgeted(const StabilizerConfig& conf
 }  // namespace
 
 // The planner holds the crop budget itself; kalman and moving-average are
-// clamped into it (planning/budget_clamp.hpp); none corrects nothing.
+// clamped into it (plan/budget_clamp.hpp); none corrects nothing.
 std::unique_ptr<TrajectorySmoother> make_smoother(const StabilizerConfig& config) {
     if (config.smoother == SmootherKind::Planner)
         return std::make_unique<ConstrainedPlanner>(config.planner, config.border.crop_budget,

@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/transform_log.hpp"
-#include "planning/constrained_planner.hpp"
+#include "plan/constrained_planner.hpp"
 #include "util/worker_pool.hpp"
 #include "warp/affine_compensator.hpp"
 

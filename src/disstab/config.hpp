@@ -22,7 +22,7 @@ enum class SmootherKind : int {
     Kalman = 0,  ///< causal constant-velocity Kalman filter
     None = 1,    ///< no smoothing: estimate and report only, frames pass unchanged
     MovingAverage = 2,  ///< centred boxcar over 2*lookahead+1 frames (holds lookahead frames)
-    /// The path planned inside the crop budget (src/planning/): causal with
+    /// The path planned inside the crop budget (src/plan/): causal with
     /// a predicted future at lookahead 0, model-predictive over the window
     /// otherwise, over the whole file with transform-input-mode=resmooth.
     Planner = 3,
@@ -81,7 +81,7 @@ struct BorderOptions {
     int hold_frames = 15;
     /// The crop budget, a fraction of the frame (0.08: the output shows the
     /// central 92% of each side): every smoother keeps its corrections
-    /// inside it (src/planning/crop_budget.hpp), and border=crop with
+    /// inside it (src/plan/crop_budget.hpp), and border=crop with
     /// zoom_percent 0 zooms by exactly 1 / (1 - crop_budget). 0: no budget
     /// (corrections unbounded; crop measures its zoom over the warm-up).
     double crop_budget = 0.0;
@@ -289,7 +289,7 @@ struct KalmanOptions {
 };
 
 /// smoother=planner: the weights of the path optimisation
-/// (src/planning/path_qp.hpp) and the prediction of the causal plan. The
+/// (src/plan/path_qp.hpp) and the prediction of the causal plan. The
 /// path is in pixels (angles in radians; the optimum does not depend on the
 /// unit), the weights are relative to follow_weight.
 struct PlannerOptions {

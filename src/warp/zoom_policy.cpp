@@ -96,7 +96,7 @@ double ZoomPolicy::next(const ZoomedTransform& correction, cv::Size full) {
     if (options_.kind == BorderKind::Crop) {
         if (options_.zoom_percent > 0) return zoom_ = std::min(cap, 1.0 + options_.zoom_percent / 100.0);
         // The smoothers keep every correction inside the budget, so its zoom
-        // hides every border (src/planning/crop_budget.hpp).
+        // hides every border (src/plan/crop_budget.hpp).
         if (options_.crop_budget > 0) return zoom_ = std::min(cap, 1.0 / (1.0 - std::min(options_.crop_budget, 0.9)));
         if (limits_.max_shift_x_px >= 0 && limits_.max_shift_y_px >= 0 && limits_.max_angle_deg >= 0) {
             if (frame == 0) zoom_ = std::clamp(limits_zoom(full), 1.0, cap);

@@ -1,4 +1,4 @@
-// smoother=planner (src/planning/constrained_planner.hpp) and the budget
+// smoother=planner (src/plan/constrained_planner.hpp) and the budget
 // clamp of the other smoothers, on known true camera paths.
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 
 #include "disstab/factory.hpp"
 #include "path_metrics.hpp"
-#include "planning/constrained_planner.hpp"
-#include "planning/path_planner.hpp"
+#include "plan/constrained_planner.hpp"
+#include "plan/window_plan.hpp"
 #include "synthetic/synthetic_scene.hpp"
 
 using namespace disstab;

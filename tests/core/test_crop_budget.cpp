@@ -1,10 +1,10 @@
-// The crop budget's linear form (src/planning/crop_budget.hpp) against the
+// The crop budget's linear form (src/plan/crop_budget.hpp) against the
 // exact covering zoom of the border policy.
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "planning/crop_budget.hpp"
+#include "plan/crop_budget.hpp"
 #include "warp/zoom_policy.hpp"
 
 using namespace disstab;

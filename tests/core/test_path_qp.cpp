@@ -1,4 +1,4 @@
-// The bounded path QP (src/planning/path_qp.hpp) against a dense solve and
+// The bounded path QP (src/plan/path_qp.hpp) against a dense solve and
 // its optimality conditions.
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "planning/path_qp.hpp"
+#include "plan/path_qp.hpp"
 
 using namespace disstab;
 

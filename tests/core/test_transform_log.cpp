@@ -17,8 +17,8 @@
 
 #include "disstab/stabilizer.hpp"
 #include "io/transform_log.hpp"
-#include "planning/constrained_planner.hpp"
-#include "planning/crop_budget.hpp"
+#include "plan/constrained_planner.hpp"
+#include "plan/crop_budget.hpp"
 #include "synthetic/synthetic_scene.hpp"
 
 using namespace disstab;

@@ -1,5 +1,5 @@
 // smoother=planner: the output path planned as an optimisation inside the
-// crop budget (path_planner.hpp), re-planned at every frame in the manner of
+// crop budget (window_plan.hpp), re-planned at every frame in the manner of
 // model-predictive control: the plan covers the last past_frames frames, the
 // frame to commit, the L frames of look-ahead and prediction_frames
 // predicted ones; only the frame to commit is committed, and the plan is the
@@ -22,8 +22,8 @@
 
 #include "disstab/config.hpp"
 #include "disstab/trajectory_smoother.hpp"
-#include "planning/crop_budget.hpp"
-#include "planning/path_planner.hpp"
+#include "plan/crop_budget.hpp"
+#include "plan/window_plan.hpp"
 
 namespace disstab {
 

@@ -9,8 +9,8 @@
 
 #include "disstab/config.hpp"
 #include "disstab/rigid_transform.hpp"
-#include "planning/crop_budget.hpp"
-#include "planning/path_qp.hpp"
+#include "plan/crop_budget.hpp"
+#include "plan/path_qp.hpp"
 
 namespace disstab {
 
@@ -29,7 +29,7 @@ PathWeights path_weights(const PlannerOptions& options);
 /// (predicted frames get less: their raw path is a guess). warm (optional,
 /// updated): the previous plans per component, aligned with raw[0].
 /// Every returned frame's correction is inside `budget` scaled by keep[k].
-std::vector<RigidTransform> plan_path(const std::vector<RigidTransform>& raw,
+std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
                                       const std::vector<double>& keep, const PlanHistory& history,
                                       const PlannerOptions& options, const CropBudget& budget,
                                       std::array<PathSolution, 3>* warm = nullptr);

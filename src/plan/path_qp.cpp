@@ -1,4 +1,4 @@
-#include "planning/path_qp.hpp"
+#include "plan/path_qp.hpp"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "planning/crop_budget.hpp"
+#include "plan/crop_budget.hpp"
 
 #include <algorithm>
 #include <cmath>

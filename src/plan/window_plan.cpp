@@ -1,4 +1,4 @@
-#include "planning/path_planner.hpp"
+#include "plan/window_plan.hpp"
 
 #include <cmath>
 
@@ -25,7 +25,7 @@ PathWeights path_weights(const PlannerOptions& o) {
     return w;
 }
 
-std::vector<RigidTransform> plan_path(const std::vector<RigidTransform>& raw,
+std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
                                       const std::vector<double>& keep, const PlanHistory& history,
                                       const PlannerOptions& options, const CropBudget& budget,
                                       std::array<PathSolution, 3>* warm) {

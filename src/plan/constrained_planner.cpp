@@ -1,4 +1,4 @@
-#include "planning/constrained_planner.hpp"
+#include "plan/constrained_planner.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -111,7 +111,7 @@ void ConstrainedPlanner::commit_first() {
         raw.push_back(p);
         keep.push_back(std::clamp(options_.prediction_keep, 0.01, 1.0));
     }
-    const std::vector<RigidTransform> plan = plan_path(raw, keep, PlanHistory{}, options_, budget_, &warm_);
+    const std::vector<RigidTransform> plan = plan_window(raw, keep, PlanHistory{}, options_, budget_, &warm_);
     const RigidTransform committed = plan[past_.size()];
     ready_.push_back(committed);
     past_.push_back(pending_.front());
@@ -129,7 +129,7 @@ void ConstrainedPlanner::drain() {
     std::vector<RigidTransform> raw(past_.begin(), past_.end());
     raw.insert(raw.end(), pending_.begin(), pending_.end());
     const std::vector<RigidTransform> plan =
-        plan_path(raw, std::vector<double>(raw.size(), 1.0), PlanHistory{}, options_, budget_, &warm_);
+        plan_window(raw, std::vector<double>(raw.size(), 1.0), PlanHistory{}, options_, budget_, &warm_);
     for (std::size_t k = past_.size(); k < plan.size(); ++k) {
         ready_.push_back(plan[k]);
         past_.push_back(pending_.front());

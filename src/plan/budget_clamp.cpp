@@ -1,4 +1,4 @@
-#include "planning/budget_clamp.hpp"
+#include "plan/budget_clamp.hpp"
 
 namespace disstab {
 

@@ -9,7 +9,7 @@
 #include <memory>
 
 #include "disstab/trajectory_smoother.hpp"
-#include "planning/crop_budget.hpp"
+#include "plan/crop_budget.hpp"
 
 namespace disstab {
 
