@@ -27,6 +27,7 @@
 
 #include "disstab/factory.hpp"
 #include "metrics/plan_score.hpp"
+#include "plan/constrained_planner.hpp"
 #include "gaussian_path.hpp"  // bench/reference/
 #include "synthetic/shake_presets.hpp"
 
@@ -41,6 +42,7 @@ std::string kind_name(SmootherKind k) {
     case SmootherKind::Kalman: return "kalman";
     case SmootherKind::None: return "none";
     case SmootherKind::MovingAverage: return "moving-average";
+    case SmootherKind::Planner: return "planner";
     }
     return "smoother-" + std::to_string(int(k));
 }
@@ -86,12 +88,17 @@ Clip make_clip(const synth::ShakePreset& preset, int frames, cv::Size size, doub
     return clip;
 }
 
-// The smoother's path for every frame, as the stabilizer would get it.
+// The smoother's path for every frame, as the stabilizer would get it: in
+// the crop budget of `size` (config.border.crop_budget); smoother=planner
+// over the whole clip is the two-pass plan (transform-input-mode=resmooth).
 std::vector<RigidTransform> run_smoother(const StabilizerConfig& config,
-                                         const std::vector<RigidTransform>& raw) {
+                                         const std::vector<RigidTransform>& raw, cv::Size size) {
+    if (config.smoother == SmootherKind::Planner && config.lookahead_frames >= int(raw.size()))
+        return plan_recorded_path(raw, config.planner, config.border.crop_budget, size);
     auto smoother = make_smoother(config);
     std::vector<RigidTransform> out;
     for (const auto& p : raw) {
+        smoother->set_frame_size(size);
         smoother->push(p);
         while (auto s = smoother->pop_smoothed()) out.push_back(*s);
     }
@@ -113,8 +120,9 @@ struct Setting {
     bench::WindowEdge edge = bench::WindowEdge::Symmetric;
 };
 
-std::vector<RigidTransform> plan(const Setting& s, const std::vector<RigidTransform>& raw) {
-    if (s.config) return run_smoother(*s.config, raw);
+std::vector<RigidTransform> plan(const Setting& s, const std::vector<RigidTransform>& raw,
+                                 cv::Size size) {
+    if (s.config) return run_smoother(*s.config, raw, size);
     return bench::gaussian_path(raw, s.sigma, s.back, s.ahead, s.edge);
 }
 
@@ -262,7 +270,7 @@ int main(int argc, char** argv) {
     std::vector<Result> results;
     for (const auto& s : all)
         for (const auto& clip : clips) {
-            const std::vector<RigidTransform> path = plan(s, clip.raw);
+            const std::vector<RigidTransform> path = plan(s, clip.raw, size);
             std::vector<metrics::Pose> corrections;
             for (std::size_t t = 0; t < path.size() && t < clip.raw.size(); ++t) {
                 const RigidTransform c = compose(path[t], inverse(clip.raw[t]));

@@ -25,6 +25,8 @@ public:
     void reset() override;
     void retune(const StabilizerConfig& config) override;
 
+    const TrajectorySmoother& inner() const { return *inner_; }
+
 private:
     std::unique_ptr<TrajectorySmoother> inner_;
     double crop_budget_;

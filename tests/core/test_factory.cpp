@@ -13,6 +13,8 @@
 #include "estimators/harris_estimator.hpp"
 #include "estimators/kmeans_flow_estimator.hpp"
 #include "estimators/phase_correlation_estimator.hpp"
+#include "plan/budget_clamp.hpp"
+#include "plan/constrained_planner.hpp"
 #include "plan/held_plan.hpp"
 #include "plan/smoothed_plan.hpp"
 #include "smoothing/kalman_smoother.hpp"
@@ -56,18 +58,27 @@ TEST(Factory, TranslationWrapsTheMethodAndZeroesTheAngle) {
     EXPECT_EQ(e->estimate(a, b).motion.angle_rad, 0.0);
 }
 
+// kalman and moving-average come clamped into the crop budget
+// (BudgetClamp); the planner holds it itself; none corrects nothing.
 TEST(Factory, SmootherKindsAndTheirLookahead) {
     StabilizerConfig c;
     c.smoother = SmootherKind::Kalman;
     c.lookahead_frames = 7;
     auto k = make_smoother(c);
-    EXPECT_TRUE(is<KalmanSmoother>(k));
+    ASSERT_TRUE(is<BudgetClamp>(k));
+    EXPECT_NE(dynamic_cast<const KalmanSmoother*>(&static_cast<BudgetClamp&>(*k).inner()), nullptr);
     EXPECT_EQ(k->lookahead_frames(), 7);
     c.smoother = SmootherKind::MovingAverage;
     c.lookahead_frames = 0;  // at least 1: the deck's 3-frame boxcar
     auto m = make_smoother(c);
-    EXPECT_TRUE(is<MovingAverageSmoother>(m));
+    ASSERT_TRUE(is<BudgetClamp>(m));
+    EXPECT_NE(dynamic_cast<const MovingAverageSmoother*>(&static_cast<BudgetClamp&>(*m).inner()), nullptr);
     EXPECT_EQ(m->lookahead_frames(), 1);
+    c.smoother = SmootherKind::Planner;
+    c.lookahead_frames = 15;
+    auto p = make_smoother(c);
+    EXPECT_TRUE(is<ConstrainedPlanner>(p));
+    EXPECT_EQ(p->lookahead_frames(), 15);
     c.smoother = SmootherKind::None;
     EXPECT_TRUE(is<PassthroughSmoother>(make_smoother(c)));
     c.smoother = SmootherKind(42);
