@@ -13,6 +13,7 @@
 #include "plan/smoothed_plan.hpp"
 #include "plan/zoom_smoother.hpp"
 #include "plan/budget_clamp.hpp"
+#include "plan/causal_gimbal.hpp"
 #include "plan/constrained_planner.hpp"
 #include "smoothing/kalman_smoother.hpp"
 #include "smoothing/moving_average_smoother.hpp"
@@ -100,6 +101,8 @@ std::unique_ptr<TrajectorySmoother> make_unbudgeted(const StabilizerConfig& conf
 // The planner holds the crop budget itself; kalman and moving-average are
 // clamped into it (plan/budget_clamp.hpp); none corrects nothing.
 std::unique_ptr<TrajectorySmoother> make_smoother(const StabilizerConfig& config) {
+    if (config.smoother == SmootherKind::Planner && config.lookahead_frames <= 0)
+        return std::make_unique<CausalGimbal>(config.planner, config.border.crop_budget);
     if (config.smoother == SmootherKind::Planner)
         return std::make_unique<ConstrainedPlanner>(config.planner, config.border.crop_budget,
                                                     std::max(0, config.lookahead_frames));

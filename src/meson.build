@@ -22,6 +22,7 @@ core_sources = files(
   'smoothing/passthrough_smoother.cpp',
   'smoothing/moving_average_smoother.cpp',
   'plan/budget_clamp.cpp',
+  'plan/causal_gimbal.cpp',
   'plan/constrained_planner.cpp',
   'plan/crop_budget.cpp',
   'plan/window_plan.cpp',

@@ -304,6 +304,10 @@ struct PlannerOptions {
     int prediction_frames = 0;          ///< predicted frames planned beyond the known ones
     double prediction_keep = 0.5;       ///< share of the budget a predicted frame may use
     int fit_frames = 30;                ///< raw frames the trend of the prediction is fitted to
+    /// lookahead 0 (src/plan/causal_gimbal.hpp): the one-sided Gaussian's
+    /// sigma, frames, and the share of its lag the straight-line fit buys back.
+    double causal_sigma_frames = 30.0;
+    double causal_trend_share = 0.3;
     /// transform-input-mode=resmooth: the frames of the recording each plan looks ahead.
     int recorded_horizon_frames = 90;
 };

@@ -113,7 +113,20 @@ TEST(ConstrainedPlanner, LookaheadIsTheDelay) {
 TEST(ConstrainedPlanner, FollowsAConstantPanWithoutDrift) {
     std::vector<RigidTransform> pan;
     for (int i = 0; i < 300; ++i) pan.push_back({2.5 * i, -1.0 * i, 0.0005 * i});
-    for (int l : {0, 15}) {
+    // Causal (CausalGimbal) the output trails the pan by a constant offset
+    // inside the budget, moving with it.
+    {
+        auto s = make_smoother(planner_config(0, 0.08));
+        const auto out = run(*s, pan);
+        const CropBudget budget = CropBudget::for_frame(0.08, kSize);
+        for (int i = 150; i < 300; ++i) {
+            // (the room at the edge shrinks a little as the angle grows)
+            EXPECT_NEAR(out[i].dx_px - out[i - 1].dx_px, 2.5, 0.05) << "frame " << i;
+            EXPECT_NEAR(out[i].dy_px - out[i - 1].dy_px, -1.0, 0.05) << "frame " << i;
+            EXPECT_TRUE(budget.holds(compose(out[i], inverse(pan[i])))) << "frame " << i;
+        }
+    }
+    for (int l : {15}) {
         auto s = make_smoother(planner_config(l, 0.08));
         const auto out = run(*s, pan);
         for (int i = 100; i < 300; ++i) {
@@ -148,8 +161,7 @@ TEST(ConstrainedPlanner, StaysInsideTheBudgetOnStrongShake) {
 TEST(ConstrainedPlanner, FollowsAStepInVelocity) {
     // Still, then a 3 px/frame pan from frame 100: after the turn the output
     // moves with the pan and is never more than the budget's margin behind.
-    // The causal plan (no look-ahead) turns only when the bound forces it
-    // and then overshoots: it rings around the pan's speed for a while.
+    // The causal plan (no look-ahead) trails the pan at the budget's edge.
     std::vector<RigidTransform> raw;
     for (int i = 0; i < 300; ++i) raw.push_back({i < 100 ? 0.0 : 3.0 * (i - 100), 0, 0});
     const CropBudget budget = CropBudget::for_frame(0.08, kSize);
@@ -199,6 +211,26 @@ TEST(ConstrainedPlanner, RecordedPathSteadierThanTheWindow) {
     const double windowed = true_jitter(run(*s, raw), poses, intended);
     const double whole = true_jitter(plan_recorded_path(raw, PlannerOptions{}, 0.08, kSize), poses, intended);
     EXPECT_LT(whole, windowed);
+}
+
+// lookahead 0: the one-sided Gaussian blend (src/plan/causal_gimbal.hpp) on
+// the handheld shake leaves well under a third of the input's true jitter
+// (0.20 of it on the profile bench/smoother-tradeoff uses), every correction
+// inside the budget.
+TEST(CausalGimbal, RemovesMostHandheldShakeInsideTheBudget) {
+    const synth::ShakeProfile p = handheld();
+    const auto poses = synth::camera_path(p, 300);
+    const auto intended = synth::intended_path(p, 300);
+    const auto raw = raw_path(poses);
+    auto s = make_smoother(planner_config(0, 0.08));
+    EXPECT_EQ(s->lookahead_frames(), 0);
+    const auto out = run(*s, raw);
+    ASSERT_EQ(out.size(), raw.size());
+    const CropBudget budget = CropBudget::for_frame(0.08, kSize);
+    for (std::size_t i = 0; i < out.size(); ++i)
+        EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << "frame " << i;
+    const double input = true_jitter(raw, poses, intended);
+    EXPECT_LT(true_jitter(out, poses, intended), 0.3 * input);
 }
 
 TEST(ConstrainedPlanner, ResetForgetsThePath) {

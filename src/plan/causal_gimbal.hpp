@@ -1,0 +1,51 @@
+// smoother=planner lookahead=0: the causal plan. Each component (x, y,
+// angle) of the output path is a blend of two one-sided Gaussian estimates
+// over the last 3 sigma raw frames (weights exp(-d^2 / 2 sigma^2), d frames
+// back): the weighted mean, steady but trailing a pan by about 0.8 sigma
+// frames, and the weighted straight-line fit evaluated at the current
+// frame, which follows a pan with no lag but keeps more shake. The blend
+// (trend_share of the line) buys back part of the lag; what is left is
+// slow, and the true jitter (a +-15-frame high-pass) does not count slow
+// deviations. Every planned path is then moved into the crop budget
+// (within_budget()): where the lag would leave the budget the output
+// follows its edge, the virtual gimbal hitting its stop.
+//
+// Measured on the true paths of every disstab-shake profile
+// (docs/smoothing.md): sigma 30 frames and trend_share 0.3 beat vid.stab's
+// two-pass true jitter by 1.36-1.71x on all but the pan profile, where no
+// causal plan we tried gets near it (the velocity step at frame 30 can
+// only be seen after it).
+#pragma once
+
+#include <deque>
+#include <optional>
+
+#include "disstab/config.hpp"
+#include "disstab/trajectory_smoother.hpp"
+#include "plan/crop_budget.hpp"
+
+namespace disstab {
+
+class CausalGimbal final : public TrajectorySmoother {
+public:
+    /// crop_budget: fraction of the frame (CropBudget); <= 0: unlimited.
+    CausalGimbal(const PlannerOptions& options, double crop_budget);
+
+    int lookahead_frames() const override { return 0; }
+    void set_frame_size(cv::Size size) override;
+    void push(const RigidTransform& raw_path) override;
+    std::optional<RigidTransform> pop_smoothed() override;
+    void drain() override {}
+    void reset() override;
+    void retune(const StabilizerConfig& config) override;
+
+private:
+    PlannerOptions options_;
+    double crop_budget_;
+    cv::Size size_;
+    CropBudget budget_;
+    std::deque<RigidTransform> recent_;  ///< the last 3 sigma raw paths, newest last
+    std::deque<RigidTransform> ready_;
+};
+
+}  // namespace disstab
