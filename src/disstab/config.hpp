@@ -22,8 +22,8 @@ enum class SmootherKind : int {
     Kalman = 0,  ///< causal constant-velocity Kalman filter
     None = 1,    ///< no smoothing: estimate and report only, frames pass unchanged
     MovingAverage = 2,  ///< centred boxcar over 2*lookahead+1 frames (holds lookahead frames)
-    /// The path planned inside the crop budget (src/plan/): causal with
-    /// a predicted future at lookahead 0, model-predictive over the window
+    /// The path planned inside the crop budget (src/plan/): a causal gimbal
+    /// at lookahead 0 (causal_gimbal.hpp), model-predictive over the window
     /// otherwise, over the whole file with transform-input-mode=resmooth.
     Planner = 3,
 };

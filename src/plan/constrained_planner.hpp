@@ -7,13 +7,11 @@
 // data, so the path stays smooth across commits, as the outputs of a
 // fixed-lag smoother do.
 //
-// lookahead = 0 (causal): the plan covers the current frame and the
-// predicted ones. The prediction extrapolates the raw path's straight-line
-// trend over the last fit_frames frames (the intended motion, as far as the
-// past shows it), and those frames may use only a share of the budget: so
-// the path holds still while the raw path stays well inside the margin, and
-// turns early and gently when the trend will take it to the edge, instead
-// of hitting the bound.
+// The factory builds it for lookahead > 0 only (lookahead 0 is the
+// CausalGimbal, causal_gimbal.hpp). With lookahead 0 the plan would cover
+// the current frame and the predicted ones (a straight line fitted to the
+// last fit_frames raw frames, allowed a share of the budget); measured, it
+// stayed far shakier than the gimbal (docs/smoothing.md).
 #pragma once
 
 #include <array>
