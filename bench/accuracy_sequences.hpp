@@ -45,7 +45,8 @@ inline RenderedSequence render_sequence(const Sequence& seq, cv::Size size, int 
     const double k = size.width / 640.0;
     RenderedSequence out{synth::SyntheticScene(size, 41), {}, {}};
     if (seq.object)
-        out.scene.add_object({cv::Rect2d(300 * k, 150 * k, 256 * k, 240 * k), cv::Point2d(-8 * k, 3 * k), 77});
+        out.scene.add_object(
+            {cv::Rect2d(300 * k, 150 * k, 256 * k, 240 * k), cv::Point2d(-8 * k, 3 * k), 77});
     synth::ShakeProfile profile;
     profile.jitter_px = seq.jitter_px * k;
     profile.jitter_deg = seq.jitter_deg;

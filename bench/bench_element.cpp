@@ -11,8 +11,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <string>
 #include <ctime>
+#include <string>
 #include <vector>
 
 #include <gst/app/gstappsrc.h>
@@ -28,12 +28,18 @@ int main(int argc, char** argv) {
     int width = 640, height = 480, frames = 200;
     std::string method = "kmeans", smoother = "kalman", extra, dump;
     for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--size")) std::sscanf(argv[i + 1], "%dx%d", &width, &height);
-        else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--method")) method = argv[i + 1];
-        else if (!std::strcmp(argv[i], "--smoother")) smoother = argv[i + 1];
-        else if (!std::strcmp(argv[i], "--extra")) extra = argv[i + 1];
-        else if (!std::strcmp(argv[i], "--dump")) dump = argv[i + 1];
+        if (!std::strcmp(argv[i], "--size"))
+            std::sscanf(argv[i + 1], "%dx%d", &width, &height);
+        else if (!std::strcmp(argv[i], "--frames"))
+            frames = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--method"))
+            method = argv[i + 1];
+        else if (!std::strcmp(argv[i], "--smoother"))
+            smoother = argv[i + 1];
+        else if (!std::strcmp(argv[i], "--extra"))
+            extra = argv[i + 1];
+        else if (!std::strcmp(argv[i], "--dump"))
+            dump = argv[i + 1];
     }
     // A short loop of distinct frames keeps memory bounded at 1080p.
     const int distinct = std::min(frames, 60);
@@ -70,7 +76,8 @@ int main(int argc, char** argv) {
     // Fatal errors: without them a missing element (disstab not on
     // GST_PLUGIN_PATH) gives a half-linked pipeline, and the blocking
     // appsrc then waits forever instead of failing.
-    GstElement* pipeline = gst_parse_launch_full(desc.c_str(), nullptr, GST_PARSE_FLAG_FATAL_ERRORS, &err);
+    GstElement* pipeline =
+        gst_parse_launch_full(desc.c_str(), nullptr, GST_PARSE_FLAG_FATAL_ERRORS, &err);
     if (!pipeline) {
         std::fprintf(stderr, "pipeline: %s\n", err ? err->message : "?");
         return 1;
@@ -101,8 +108,8 @@ int main(int argc, char** argv) {
     }
     gst_app_src_end_of_stream(GST_APP_SRC(src));
     GstBus* bus = gst_element_get_bus(pipeline);
-    GstMessage* msg = gst_bus_timed_pop_filtered(bus, GST_CLOCK_TIME_NONE,
-                                                 GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+    GstMessage* msg = gst_bus_timed_pop_filtered(
+        bus, GST_CLOCK_TIME_NONE, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
     const auto t1 = std::chrono::steady_clock::now();
     const double cpu_s = cpu_now() - c0;
     int rc = 0;
@@ -115,9 +122,9 @@ int main(int argc, char** argv) {
     }
     const double s = std::chrono::duration<double>(t1 - t0).count();
     if (!rc)
-        std::printf("%s %s %dx%d frames=%d fps=%.1f ms/frame=%.2f cpu_fps=%.1f cpu_ms/frame=%.2f\n", method.c_str(),
-                    smoother.c_str(), width, height, frames, frames / s, 1000.0 * s / frames, frames / cpu_s,
-                    1000.0 * cpu_s / frames);
+        std::printf("%s %s %dx%d frames=%d fps=%.1f ms/frame=%.2f cpu_fps=%.1f cpu_ms/frame=%.2f\n",
+                    method.c_str(), smoother.c_str(), width, height, frames, frames / s,
+                    1000.0 * s / frames, frames / cpu_s, 1000.0 * cpu_s / frames);
     gst_message_unref(msg);
     gst_object_unref(bus);
     gst_element_set_state(pipeline, GST_STATE_NULL);

@@ -19,8 +19,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "disstab/stabilizer.hpp"
 #include "accuracy_sequences.hpp"
+#include "disstab/stabilizer.hpp"
 #include "synthetic/synthetic_scene.hpp"
 
 using namespace disstab;
@@ -30,9 +30,13 @@ namespace {
 
 int accuracy(cv::Size size, int frames) {
     const auto& sequences = bench::accuracy_sequences();
-    std::printf("%dx%d, %d frames, smoother=none, one thread; mean / max error, full-resolution px and deg\n\n",
-                size.width, size.height, frames);
-    std::printf("| sequence | flow | analysis_max_px 0 (analysis-scale only) | analysis_max_px 480 |\n|---|---|---|---|\n");
+    std::printf(
+        "%dx%d, %d frames, smoother=none, one thread; mean / max error, full-resolution px and "
+        "deg\n\n",
+        size.width, size.height, frames);
+    std::printf(
+        "| sequence | flow | analysis_max_px 0 (analysis-scale only) | analysis_max_px 480 "
+        "|\n|---|---|---|---|\n");
     for (const bench::Sequence& seq : sequences) {
         const bench::RenderedSequence rendered = bench::render_sequence(seq, size, frames);
         const auto& poses = rendered.poses;
@@ -60,8 +64,8 @@ int accuracy(cv::Size size, int frames) {
                     sum_r += a;
                     max_r = std::max(max_r, a);
                 }
-                std::printf(" %.3f / %.3f px, %.4f / %.4f deg |", sum_t / (frames - 1), max_t, sum_r / (frames - 1),
-                            max_r);
+                std::printf(" %.3f / %.3f px, %.4f / %.4f deg |", sum_t / (frames - 1), max_t,
+                            sum_r / (frames - 1), max_r);
             }
             std::printf("\n");
         }
@@ -84,9 +88,9 @@ int main(int argc, char** argv) {
     std::printf("|---|---|---|---|---|---|\n");
     for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
         synth::SyntheticScene scene(size, 3);
-        scene.add_object({cv::Rect2d(size.width * 0.1, size.height * 0.2, size.width * 0.2,
-                                     size.height * 0.25),
-                          cv::Point2d(size.width / 160.0, 0.5), 5});
+        scene.add_object(
+            {cv::Rect2d(size.width * 0.1, size.height * 0.2, size.width * 0.2, size.height * 0.25),
+             cv::Point2d(size.width / 160.0, 0.5), 5});
         synth::ShakeProfile profile;
         profile.jitter_px = 4.0 * size.width / 640.0;
         profile.pan_px_per_frame = {0.5, 0.2};

@@ -33,7 +33,8 @@ struct Counts {
 double cpu_seconds() {
     rusage u{};
     getrusage(RUSAGE_SELF, &u);
-    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 GstPadProbeReturn count_buffer(GstPad*, GstPadProbeInfo*, gpointer data) {
@@ -48,18 +49,25 @@ int main(int argc, char** argv) {
     int width = 1920, height = 1080, fps = 30, frames = 600;
     std::string pattern = "smpte", extra;
     for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--size")) std::sscanf(argv[i + 1], "%dx%d", &width, &height);
-        else if (!std::strcmp(argv[i], "--fps")) fps = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--pattern")) pattern = argv[i + 1];
-        else if (!std::strcmp(argv[i], "--extra")) extra = argv[i + 1];
+        if (!std::strcmp(argv[i], "--size"))
+            std::sscanf(argv[i + 1], "%dx%d", &width, &height);
+        else if (!std::strcmp(argv[i], "--fps"))
+            fps = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--frames"))
+            frames = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--pattern"))
+            pattern = argv[i + 1];
+        else if (!std::strcmp(argv[i], "--extra"))
+            extra = argv[i + 1];
     }
-    const std::string desc = "videotestsrc is-live=true num-buffers=" + std::to_string(frames) +
-                             " pattern=" + pattern + " ! video/x-raw,format=I420,width=" + std::to_string(width) +
-                             ",height=" + std::to_string(height) + ",framerate=" + std::to_string(fps) +
-                             "/1 ! disstab name=stab " + extra + " ! fakesink name=sink sync=true qos=true";
+    const std::string desc =
+        "videotestsrc is-live=true num-buffers=" + std::to_string(frames) + " pattern=" + pattern +
+        " ! video/x-raw,format=I420,width=" + std::to_string(width) +
+        ",height=" + std::to_string(height) + ",framerate=" + std::to_string(fps) +
+        "/1 ! disstab name=stab " + extra + " ! fakesink name=sink sync=true qos=true";
     GError* err = nullptr;
-    GstElement* pipeline = gst_parse_launch_full(desc.c_str(), nullptr, GST_PARSE_FLAG_FATAL_ERRORS, &err);
+    GstElement* pipeline =
+        gst_parse_launch_full(desc.c_str(), nullptr, GST_PARSE_FLAG_FATAL_ERRORS, &err);
     if (!pipeline) {
         std::fprintf(stderr, "pipeline: %s\n", err ? err->message : "?");
         return 1;
@@ -77,26 +85,27 @@ int main(int argc, char** argv) {
     int rc = 0;
     for (bool done = false; !done;) {
         GstMessage* msg = gst_bus_timed_pop_filtered(
-            bus, GST_CLOCK_TIME_NONE, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_QOS));
+            bus, GST_CLOCK_TIME_NONE,
+            GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_QOS));
         switch (GST_MESSAGE_TYPE(msg)) {
-        case GST_MESSAGE_QOS: {
-            ++counts.qos_messages;
-            gint64 jitter = 0;
-            gst_message_parse_qos_values(msg, &jitter, nullptr, nullptr);
-            if (jitter > counts.worst_lateness_ns) counts.worst_lateness_ns = jitter;
-            break;
-        }
-        case GST_MESSAGE_ERROR: {
-            GError* e = nullptr;
-            gst_message_parse_error(msg, &e, nullptr);
-            std::fprintf(stderr, "error: %s\n", e->message);
-            g_error_free(e);
-            rc = 1;
-            done = true;
-            break;
-        }
-        default:
-            done = true;
+            case GST_MESSAGE_QOS: {
+                ++counts.qos_messages;
+                gint64 jitter = 0;
+                gst_message_parse_qos_values(msg, &jitter, nullptr, nullptr);
+                if (jitter > counts.worst_lateness_ns) counts.worst_lateness_ns = jitter;
+                break;
+            }
+            case GST_MESSAGE_ERROR: {
+                GError* e = nullptr;
+                gst_message_parse_error(msg, &e, nullptr);
+                std::fprintf(stderr, "error: %s\n", e->message);
+                g_error_free(e);
+                rc = 1;
+                done = true;
+                break;
+            }
+            default:
+                done = true;
         }
         gst_message_unref(msg);
     }
@@ -117,12 +126,13 @@ int main(int argc, char** argv) {
     // Frames the source made that never left the element were dropped by it
     // (QoS); the sink's own drops are frames that left it too late.
     const long long lost = (long long)frames - (long long)counts.element_out;
-    std::printf("live %dx%d@%d pattern=%s frames=%d element_out=%llu dropped_in_element=%lld "
-                "sink_rendered=%llu sink_dropped=%llu qos_messages=%llu worst_lateness_ms=%.2f "
-                "cpu_ms_per_frame=%.2f frame_interval_ms=%.2f\n",
-                width, height, fps, pattern.c_str(), frames, (unsigned long long)counts.element_out, lost,
-                (unsigned long long)counts.sink_rendered, (unsigned long long)counts.sink_dropped,
-                (unsigned long long)counts.qos_messages, counts.worst_lateness_ns / 1e6,
-                1e3 * cpu_used / double(std::max(1, frames)), 1e3 / fps);
+    std::printf(
+        "live %dx%d@%d pattern=%s frames=%d element_out=%llu dropped_in_element=%lld "
+        "sink_rendered=%llu sink_dropped=%llu qos_messages=%llu worst_lateness_ms=%.2f "
+        "cpu_ms_per_frame=%.2f frame_interval_ms=%.2f\n",
+        width, height, fps, pattern.c_str(), frames, (unsigned long long)counts.element_out, lost,
+        (unsigned long long)counts.sink_rendered, (unsigned long long)counts.sink_dropped,
+        (unsigned long long)counts.qos_messages, counts.worst_lateness_ns / 1e6,
+        1e3 * cpu_used / double(std::max(1, frames)), 1e3 / fps);
     return 0;
 }

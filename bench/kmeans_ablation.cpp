@@ -111,19 +111,23 @@ int main(int argc, char** argv) {
         {"one object, 35% of the frame, 4 px/frame",
          {{cv::Rect2d(150, 100, 360, 300), cv::Point2d(4, -1), 8}}},
     };
-    std::printf("Frames per sequence: %d, 640x480, jitter 5 px / 0.8 deg RMS, pan (1.0, 0.3) px/frame\n\n",
-                frames);
+    std::printf(
+        "Frames per sequence: %d, 640x480, jitter 5 px / 0.8 deg RMS, pan (1.0, 0.3) px/frame\n\n",
+        frames);
     for (const auto& s : sequences) {
         std::printf("### %s\n\n", s.name);
-        std::printf("| aggregation | RMS err px | max err px | RMS err deg | max err deg | frames with K=1 |\n");
+        std::printf(
+            "| aggregation | RMS err px | max err px | RMS err deg | max err deg | frames with K=1 "
+            "|\n");
         std::printf("|---|---|---|---|---|---|\n");
         for (const auto& v : variants) {
             const Errors e = run(s, v, frames);
             const bool clustered = v.aggregation == FlowAggregation::LargestCluster;
             std::printf("| %s | %.3f | %.3f | %.4f | %.4f | %s |\n", v.name, e.rms_t, e.max_t,
                         e.rms_deg, e.max_deg,
-                        clustered ? (std::to_string(int(std::lround(e.k1_share * 100))) + "%").c_str()
-                                  : "-");
+                        clustered
+                            ? (std::to_string(int(std::lround(e.k1_share * 100))) + "%").c_str()
+                            : "-");
         }
         std::printf("\n");
     }

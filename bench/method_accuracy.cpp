@@ -15,8 +15,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "disstab/stabilizer.hpp"
 #include "accuracy_sequences.hpp"
+#include "disstab/stabilizer.hpp"
 #include "synthetic/synthetic_scene.hpp"
 
 using namespace disstab;
@@ -48,17 +48,23 @@ int main(int argc, char** argv) {
     const int frames = argc > 1 ? std::atoi(argv[1]) : 60;
     const std::string csv_dir = argc > 2 ? argv[2] : "";
     cv::setNumThreads(1);
-    const Method methods[] = {{"kmeans", MethodKind::KMeans},
-                              {"kmeans (flow=dis)", MethodKind::KMeans, DenseFlowKind::DIS},
-                              {"kmeans (flow=dis-fine)", MethodKind::KMeans, DenseFlowKind::DISFine},
-                              {"block", MethodKind::Block},
-                              {"phase", MethodKind::Phase},    {"harris", MethodKind::Harris},
-                              {"anisotropy", MethodKind::Anisotropy}};
+    const Method methods[] = {
+        {"kmeans", MethodKind::KMeans},
+        {"kmeans (flow=dis)", MethodKind::KMeans, DenseFlowKind::DIS},
+        {"kmeans (flow=dis-fine)", MethodKind::KMeans, DenseFlowKind::DISFine},
+        {"block", MethodKind::Block},
+        {"phase", MethodKind::Phase},
+        {"harris", MethodKind::Harris},
+        {"anisotropy", MethodKind::Anisotropy}};
     const auto& sequences = bench::accuracy_sequences();
     const cv::Size size(640, 480);
-    std::printf("640x480, analysis-scale 0.5, %d frames per sequence, one thread; errors at full resolution.\n\n",
-                frames);
-    std::printf("| sequence | method | mean err px | max err px | mean err deg | max err deg | mean vector angle err deg | ms/frame |\n");
+    std::printf(
+        "640x480, analysis-scale 0.5, %d frames per sequence, one thread; errors at full "
+        "resolution.\n\n",
+        frames);
+    std::printf(
+        "| sequence | method | mean err px | max err px | mean err deg | max err deg | mean vector "
+        "angle err deg | ms/frame |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     for (const bench::Sequence& seq : sequences) {
         const bench::RenderedSequence rendered = bench::render_sequence(seq, size, frames);
@@ -78,7 +84,9 @@ int main(int argc, char** argv) {
                 const auto t0 = std::chrono::steady_clock::now();
                 stab.push(images[i], LumaSource::Grey);
                 const FrameResult r = *stab.pop();
-                ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+                ms +=
+                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                        .count();
                 if (i == 0) continue;
                 const RigidTransform truth = synth::motion_between(poses[i - 1], poses[i]);
                 const RigidTransform& e = r.estimate.motion;

@@ -26,9 +26,9 @@
 #include <vector>
 
 #include "disstab/factory.hpp"
+#include "gaussian_path.hpp"  // bench/reference/
 #include "metrics/plan_score.hpp"
 #include "plan/constrained_planner.hpp"
-#include "gaussian_path.hpp"  // bench/reference/
 #include "synthetic/shake_presets.hpp"
 
 using namespace disstab;
@@ -39,10 +39,14 @@ namespace {
 // missing here still gets its rows, as "smoother-<value>".
 std::string kind_name(SmootherKind k) {
     switch (k) {
-    case SmootherKind::Kalman: return "kalman";
-    case SmootherKind::None: return "none";
-    case SmootherKind::MovingAverage: return "moving-average";
-    case SmootherKind::Planner: return "planner";
+        case SmootherKind::Kalman:
+            return "kalman";
+        case SmootherKind::None:
+            return "none";
+        case SmootherKind::MovingAverage:
+            return "moving-average";
+        case SmootherKind::Planner:
+            return "planner";
     }
     return "smoother-" + std::to_string(int(k));
 }
@@ -56,8 +60,7 @@ std::vector<SmootherKind> all_kinds() {
         c.smoother = SmootherKind(v);
         try {
             if (make_smoother(c)) kinds.push_back(c.smoother);
-        } catch (const std::exception&) {
-        }
+        } catch (const std::exception&) {}
     }
     return kinds;
 }
@@ -141,9 +144,10 @@ std::vector<Setting> settings(int frames, const std::vector<int>& lookaheads) {
             seen.push_back(latency);
             Setting s;
             s.family = kind_name(kind);
-            s.name = kind == SmootherKind::None
-                         ? s.family
-                         : s.family + (l < 0 ? " lookahead=clip" : " lookahead=" + std::to_string(l));
+            s.name =
+                kind == SmootherKind::None
+                    ? s.family
+                    : s.family + (l < 0 ? " lookahead=clip" : " lookahead=" + std::to_string(l));
             s.latency = l < 0 ? "clip" : std::to_string(latency);
             s.latency_frames = latency;
             s.config = c;
@@ -166,7 +170,8 @@ std::vector<Setting> settings(int frames, const std::vector<int>& lookaheads) {
         out.push_back(s);
     }
     auto ref = [&](const std::string& family, const std::string& name, double sigma, int back,
-                   int ahead, bench::WindowEdge edge, const std::string& latency, int latency_frames) {
+                   int ahead, bench::WindowEdge edge, const std::string& latency,
+                   int latency_frames) {
         Setting s;
         s.family = family;
         s.name = name;
@@ -180,14 +185,15 @@ std::vector<Setting> settings(int frames, const std::vector<int>& lookaheads) {
         out.push_back(s);
     };
     for (double sigma : {5.0, 15.0})
-        ref("gaussian causal sigma=" + cv::format("%g", sigma), "gaussian causal sigma=" + cv::format("%g", sigma) + " (past " +
+        ref("gaussian causal sigma=" + cv::format("%g", sigma),
+            "gaussian causal sigma=" + cv::format("%g", sigma) + " (past " +
                 std::to_string(int(3 * sigma)) + ")",
             sigma, int(3 * sigma), 0, bench::WindowEdge::Renormalise, "0", 0);
     for (int l : lookaheads)
         if (l > 0)
-            ref("gaussian centred", "gaussian centred sigma=" + std::to_string(l) + " +-" +
-                    std::to_string(l),
-                l, l, l, bench::WindowEdge::Symmetric, std::to_string(l), l);
+            ref("gaussian centred",
+                "gaussian centred sigma=" + std::to_string(l) + " +-" + std::to_string(l), l, l, l,
+                bench::WindowEdge::Symmetric, std::to_string(l), l);
     ref("gaussian whole clip", "gaussian whole clip sigma=30", 30.0, frames, frames,
         bench::WindowEdge::Symmetric, "clip", frames);
     ref("vid.stab", "vid.stab smoothing=15 (emulated)", bench::vidstab_sigma(15), 15, 15,
@@ -220,8 +226,12 @@ std::vector<std::string> split(const std::string& s, char sep) {
     std::exit(rc);
 }
 
-std::string f2(double v) { return cv::format("%.2f", v); }
-std::string f3(double v) { return cv::format("%.3f", v); }
+std::string f2(double v) {
+    return cv::format("%.2f", v);
+}
+std::string f3(double v) {
+    return cv::format("%.3f", v);
+}
 
 }  // namespace
 
@@ -239,17 +249,25 @@ int main(int argc, char** argv) {
             if (i + 1 >= argc) usage(2);
             return argv[++i];
         };
-        if (a == "--frames") frames = std::atoi(value().c_str());
+        if (a == "--frames")
+            frames = std::atoi(value().c_str());
         else if (a == "--size") {
             const std::string v = value();
             if (std::sscanf(v.c_str(), "%dx%d", &size.width, &size.height) != 2) usage(2);
-        } else if (a == "--fps") fps = std::atof(value().c_str());
-        else if (a == "--seed") seed = std::strtoull(value().c_str(), nullptr, 10);
-        else if (a == "--profiles") profiles = split(value(), ',');
-        else if (a == "--csv") csv_path = value();
-        else if (a == "--summary-only") summary_only = true;
-        else if (a == "-h" || a == "--help") usage(0);
-        else usage(2);
+        } else if (a == "--fps")
+            fps = std::atof(value().c_str());
+        else if (a == "--seed")
+            seed = std::strtoull(value().c_str(), nullptr, 10);
+        else if (a == "--profiles")
+            profiles = split(value(), ',');
+        else if (a == "--csv")
+            csv_path = value();
+        else if (a == "--summary-only")
+            summary_only = true;
+        else if (a == "-h" || a == "--help")
+            usage(0);
+        else
+            usage(2);
     }
     if (frames < 40 || size.width < 64 || size.height < 48 || fps <= 0) usage(2);
     if (profiles.empty())
@@ -295,23 +313,27 @@ int main(int argc, char** argv) {
         if (s.latency == "clip") return "gaussian whole clip sigma=30";
         if (s.latency_frames == 0) return "gaussian causal sigma=15 (past 45)";
         for (const auto& g : all)
-            if (g.family == "gaussian centred" && g.latency_frames == s.latency_frames) return g.name;
+            if (g.family == "gaussian centred" && g.latency_frames == s.latency_frames)
+                return g.name;
         return {};
     };
 
-    std::printf("True camera path of each disstab-shake profile (%d frames %dx%d @ %g fps, seed %llu: "
-                "bench/clips.sh's clips), no estimation error. True jitter and follow error as "
-                "disstab-metrics computes them (corner high-pass / low-pass of D_t, +-15 frames); "
-                "crop: the share of the frame (linear) a fixed crop keeps so that no frame shows a "
-                "border, rotation at the corners included; acceleration: RMS over frames of the "
-                "second difference of what the output shows (frame corners), over the input's.\n\n",
-                frames, size.width, size.height, fps, static_cast<unsigned long long>(seed));
+    std::printf(
+        "True camera path of each disstab-shake profile (%d frames %dx%d @ %g fps, seed %llu: "
+        "bench/clips.sh's clips), no estimation error. True jitter and follow error as "
+        "disstab-metrics computes them (corner high-pass / low-pass of D_t, +-15 frames); "
+        "crop: the share of the frame (linear) a fixed crop keeps so that no frame shows a "
+        "border, rotation at the corners included; acceleration: RMS over frames of the "
+        "second difference of what the output shows (frame corners), over the input's.\n\n",
+        frames, size.width, size.height, fps, static_cast<unsigned long long>(seed));
 
     // Summary: one row per setting.
     std::printf("| planner | latency (frames) |");
     for (const auto& c : clips) std::printf(" %s: true jitter px |", c.profile.c_str());
-    std::printf(" mean follow px | worst crop | worst accel out/in | jitter / the Gaussian's (worst profile) | "
-                "as steady as the Gaussian at no larger crop (profiles) |\n|---|---|");
+    std::printf(
+        " mean follow px | worst crop | worst accel out/in | jitter / the Gaussian's (worst "
+        "profile) | "
+        "as steady as the Gaussian at no larger crop (profiles) |\n|---|---|");
     for (std::size_t i = 0; i < clips.size(); ++i) std::printf("---:|");
     std::printf("---:|---:|---:|---:|---:|\n");
     for (const auto& s : all) {
@@ -326,7 +348,8 @@ int main(int argc, char** argv) {
             crop = std::min(crop, r->score.crop);
             accel = std::max(accel, r->score.accel_rms_px / r->score.input_accel_rms_px);
             if (const Result* gr = g.empty() || g == s.name ? nullptr : find(g, c.profile)) {
-                worst_ratio = std::max(worst_ratio, r->score.true_jitter_px / gr->score.true_jitter_px);
+                worst_ratio =
+                    std::max(worst_ratio, r->score.true_jitter_px / gr->score.true_jitter_px);
                 // Crop within 0.001 counts as equal (printed to 3 decimals).
                 at_limit += r->score.true_jitter_px <= gr->score.true_jitter_px &&
                             r->score.crop >= gr->score.crop - 1e-3;
@@ -334,22 +357,25 @@ int main(int argc, char** argv) {
         }
         const std::string limit =
             worst_ratio > 0 ? std::to_string(at_limit) + "/" + std::to_string(clips.size()) : "–";
-        std::printf(" %s | %s | %s | %s | %s |\n", f2(follow).c_str(), f3(crop).c_str(), f2(accel).c_str(),
-                    worst_ratio > 0 ? f2(worst_ratio).c_str() : "–", limit.c_str());
+        std::printf(" %s | %s | %s | %s | %s |\n", f2(follow).c_str(), f3(crop).c_str(),
+                    f2(accel).c_str(), worst_ratio > 0 ? f2(worst_ratio).c_str() : "–",
+                    limit.c_str());
     }
 
     if (!summary_only)
         for (const auto& c : clips) {
-            std::printf("\n### %s\n\n| planner | latency (frames) | true jitter px | follow px | "
-                        "follow peak px | crop (fixed) | crop (mean) | accel RMS px | accel out/in | "
-                        "accel peak out/in |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-                        c.profile.c_str());
+            std::printf(
+                "\n### %s\n\n| planner | latency (frames) | true jitter px | follow px | "
+                "follow peak px | crop (fixed) | crop (mean) | accel RMS px | accel out/in | "
+                "accel peak out/in |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+                c.profile.c_str());
             for (const auto& s : all) {
                 const metrics::PlanScore& sc = find(s.name, c.profile)->score;
                 std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", s.name.c_str(),
                             s.latency.c_str(), f2(sc.true_jitter_px).c_str(),
                             f2(sc.follow_error_px).c_str(), f2(sc.follow_peak_px).c_str(),
-                            f3(sc.crop).c_str(), f3(sc.crop_mean).c_str(), f2(sc.accel_rms_px).c_str(),
+                            f3(sc.crop).c_str(), f3(sc.crop_mean).c_str(),
+                            f2(sc.accel_rms_px).c_str(),
                             f2(sc.accel_rms_px / sc.input_accel_rms_px).c_str(),
                             f2(sc.accel_peak_px / sc.input_accel_peak_px).c_str());
             }

@@ -79,22 +79,22 @@
 GST_DEBUG_CATEGORY_STATIC (gst_disstab_debug);
 #define GST_CAT_DEFAULT gst_disstab_debug
 
-static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE ("sink",
-    GST_PAD_SINK, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (GST_DISSTAB_VIDEO_FORMATS)));
+static GstStaticPadTemplate sink_template =
+    GST_STATIC_PAD_TEMPLATE ("sink", GST_PAD_SINK, GST_PAD_ALWAYS,
+        GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (GST_DISSTAB_VIDEO_FORMATS)));
 
-static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE ("src",
-    GST_PAD_SRC, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (GST_DISSTAB_VIDEO_FORMATS)));
+static GstStaticPadTemplate src_template =
+    GST_STATIC_PAD_TEMPLATE ("src", GST_PAD_SRC, GST_PAD_ALWAYS,
+        GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (GST_DISSTAB_VIDEO_FORMATS)));
 
 /* *INDENT-OFF* */
 /* C++ state, touched by the streaming thread only. */
 struct GstDisstabState
 {
   std::unique_ptr<disstab::Stabilizer> stabilizer;
-  std::deque<GstBuffer *> held;             /* frames awaiting a result, oldest first */
-  disstab::FrameResult current;             /* the frame in transform_frame */
-  GstDisstabFormat format;                  /* of the negotiated caps */
+  std::deque<GstBuffer *> held; /* frames awaiting a result, oldest first */
+  disstab::FrameResult current; /* the frame in transform_frame */
+  GstDisstabFormat format;      /* of the negotiated caps */
   /* gst_disstab_warp's plane views, kept so that a frame allocates nothing */
   std::vector<cv::Mat> src_planes, dst_planes;
   GstVideoInfo info;
@@ -105,12 +105,19 @@ struct GstDisstabState
    * analysed, and frames lost since (QoS drop, GAP event) */
   GstClockTime last_pts = GST_CLOCK_TIME_NONE;
   bool frames_lost = false;
-  bool invalid_buffer_posted = false;   /* the warning, once per caps */
+  bool invalid_buffer_posted = false; /* the warning, once per caps */
 
-  GstDisstabState () { gst_video_info_init (&info); }
-  ~GstDisstabState () { drop_held (); }
+  GstDisstabState ()
+  {
+    gst_video_info_init (&info);
+  }
+  ~GstDisstabState ()
+  {
+    drop_held ();
+  }
 
-  void drop_held () {
+  void drop_held ()
+  {
     for (GstBuffer *buf : held)
       gst_buffer_unref (buf);
     held.clear ();
@@ -122,9 +129,9 @@ struct _GstDisstab
 {
   GstVideoFilter parent;
 
-  GstDisstabSettings settings;  /* GST_OBJECT_LOCK */
-  gint latency_frames;          /* GST_OBJECT_LOCK, for the LATENCY query */
-  gint fps_n, fps_d;            /* GST_OBJECT_LOCK; fps_n 0: unknown */
+  GstDisstabSettings settings; /* GST_OBJECT_LOCK */
+  gint latency_frames;         /* GST_OBJECT_LOCK, for the LATENCY query */
+  gint fps_n, fps_d;           /* GST_OBJECT_LOCK; fps_n 0: unknown */
 
   GstDisstabState *state;
 };
@@ -134,34 +141,35 @@ struct _GstDisstab
  * installed beside the plugin's data (gst/presets/GstDisstab.prs) and users
  * can save their own. */
 G_DEFINE_TYPE_WITH_CODE (GstDisstab, gst_disstab, GST_TYPE_VIDEO_FILTER,
-    GST_DEBUG_CATEGORY_INIT (gst_disstab_debug, "disstab", 0,
-        "video stabilizer");
-    G_IMPLEMENT_INTERFACE (GST_TYPE_PRESET, NULL));
+                         GST_DEBUG_CATEGORY_INIT (gst_disstab_debug, "disstab",
+                             0, "video stabilizer");
+                         G_IMPLEMENT_INTERFACE (GST_TYPE_PRESET, NULL));
 GST_ELEMENT_REGISTER_DEFINE (disstab, "disstab", GST_RANK_NONE,
     GST_TYPE_DISSTAB);
 
 /* Runs @f, turning any exception into an element error: nothing thrown by
  * the core may unwind through GStreamer's C frames. */
-template < typename F > static bool
-guarded (GstDisstab * self, F && f)
+template <typename F>
+static bool
+guarded (GstDisstab *self, F &&f)
 {
   try {
     f ();
     return true;
-  } catch (const std::invalid_argument & e) {
+  } catch (const std::invalid_argument &e) {
     GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS,
         ("Invalid video stabilizer configuration"), ("%s", e.what ()));
-  } catch (const disstab::TransformFileError & e) {
+  } catch (const disstab::TransformFileError &e) {
     if (e.writing ())
       GST_ELEMENT_ERROR (self, RESOURCE, OPEN_WRITE,
           ("Could not write the transform file"), ("%s", e.what ()));
     else
       GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
           ("Could not read the transform file"), ("%s", e.what ()));
-  } catch (const cv::Exception & e) {
+  } catch (const cv::Exception &e) {
     GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Video stabilization failed"),
         ("OpenCV: %s", e.what ()));
-  } catch (const std::exception & e) {
+  } catch (const std::exception &e) {
     GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Video stabilization failed"),
         ("%s", e.what ()));
   } catch (...) {
@@ -172,9 +180,9 @@ guarded (GstDisstab * self, F && f)
 }
 
 static disstab::Logger
-make_logger (GstDisstab * self)
+make_logger (GstDisstab *self)
 {
-  return [self] (disstab::LogLevel level, const std::string & text) {
+  return [self] (disstab::LogLevel level, const std::string &text) {
     switch (level) {
       case disstab::LogLevel::Debug:
         GST_DEBUG_OBJECT (self, "%s", text.c_str ());
@@ -196,7 +204,7 @@ make_logger (GstDisstab * self)
 }
 
 static void
-gst_disstab_update_latency (GstDisstab * self)
+gst_disstab_update_latency (GstDisstab *self)
 {
   const gint frames = self->state->stabilizer->latency_frames ();
   gint previous;
@@ -220,7 +228,7 @@ gst_disstab_update_latency (GstDisstab * self)
 
 /* Flush, or after a drain: what is still held is stale. */
 static void
-gst_disstab_forget (GstDisstab * self)
+gst_disstab_forget (GstDisstab *self)
 {
   self->state->drop_held ();
   self->state->last_pts = GST_CLOCK_TIME_NONE;
@@ -231,7 +239,7 @@ gst_disstab_forget (GstDisstab * self)
 
 /* Frame boundary: build the core, or hand it changed settings. */
 static void
-gst_disstab_apply_settings (GstDisstab * self)
+gst_disstab_apply_settings (GstDisstab *self)
 {
   GstDisstabState *state = self->state;
   disstab::StabilizerConfig config;
@@ -249,7 +257,7 @@ gst_disstab_apply_settings (GstDisstab * self)
 
   if (!state->stabilizer) {
     state->stabilizer =
-        std::make_unique < disstab::Stabilizer > (config, make_logger (self));
+        std::make_unique<disstab::Stabilizer> (config, make_logger (self));
   } else {
     /* a rebuild keeps the frames the core holds (finished with their path) */
     state->stabilizer->configure (config);
@@ -258,8 +266,8 @@ gst_disstab_apply_settings (GstDisstab * self)
 }
 
 static void
-gst_disstab_post_motion (GstDisstab * self, const disstab::FrameResult & r,
-    GstBuffer * buf)
+gst_disstab_post_motion (GstDisstab *self, const disstab::FrameResult &r,
+    GstBuffer *buf)
 {
   const GstSegment *segment = &GST_BASE_TRANSFORM (self)->segment;
   const GstClockTime pts = GST_BUFFER_PTS (buf);
@@ -272,29 +280,25 @@ gst_disstab_post_motion (GstDisstab * self, const disstab::FrameResult & r,
     running_time = gst_segment_to_running_time (segment, GST_FORMAT_TIME, pts);
   }
 
-  s = gst_structure_new ("disstab",
-      "timestamp", G_TYPE_UINT64, (guint64) pts,
-      "stream-time", G_TYPE_UINT64, (guint64) stream_time,
-      "running-time", G_TYPE_UINT64, (guint64) running_time,
-      "dx", G_TYPE_DOUBLE, r.estimate.motion.dx_px,
-      "dy", G_TYPE_DOUBLE, r.estimate.motion.dy_px,
-      "dtheta", G_TYPE_DOUBLE, disstab::deg_from_rad (r.estimate.motion.angle_rad),
-      "confidence", G_TYPE_DOUBLE, r.estimate.confidence,
-      "correction-x", G_TYPE_DOUBLE, r.correction.dx_px,
-      "correction-y", G_TYPE_DOUBLE, r.correction.dy_px,
-      "correction-theta", G_TYPE_DOUBLE, disstab::deg_from_rad (r.correction.angle_rad),
-      "path-x", G_TYPE_DOUBLE, r.raw_path.dx_px,
-      "path-y", G_TYPE_DOUBLE, r.raw_path.dy_px,
-      "path-theta", G_TYPE_DOUBLE, disstab::deg_from_rad (r.raw_path.angle_rad),
-      "smoothed-x", G_TYPE_DOUBLE, r.smoothed_path.dx_px,
-      "smoothed-y", G_TYPE_DOUBLE, r.smoothed_path.dy_px,
-      "smoothed-theta", G_TYPE_DOUBLE,
-      disstab::deg_from_rad (r.smoothed_path.angle_rad),
-      "zoom", G_TYPE_DOUBLE, r.zoom,
-      "dzoom", G_TYPE_DOUBLE, r.estimate.scale,
-      "analysed", G_TYPE_BOOLEAN, (gboolean) r.analysed,
-      "reanchored", G_TYPE_BOOLEAN, (gboolean) r.reanchored,
-      "limited", G_TYPE_BOOLEAN, (gboolean) r.limited, NULL);
+  s = gst_structure_new ("disstab", "timestamp", G_TYPE_UINT64, (guint64)pts,
+      "stream-time", G_TYPE_UINT64, (guint64)stream_time, "running-time",
+      G_TYPE_UINT64, (guint64)running_time, "dx", G_TYPE_DOUBLE,
+      r.estimate.motion.dx_px, "dy", G_TYPE_DOUBLE, r.estimate.motion.dy_px,
+      "dtheta", G_TYPE_DOUBLE,
+      disstab::deg_from_rad (r.estimate.motion.angle_rad), "confidence",
+      G_TYPE_DOUBLE, r.estimate.confidence, "correction-x", G_TYPE_DOUBLE,
+      r.correction.dx_px, "correction-y", G_TYPE_DOUBLE, r.correction.dy_px,
+      "correction-theta", G_TYPE_DOUBLE,
+      disstab::deg_from_rad (r.correction.angle_rad), "path-x", G_TYPE_DOUBLE,
+      r.raw_path.dx_px, "path-y", G_TYPE_DOUBLE, r.raw_path.dy_px, "path-theta",
+      G_TYPE_DOUBLE, disstab::deg_from_rad (r.raw_path.angle_rad), "smoothed-x",
+      G_TYPE_DOUBLE, r.smoothed_path.dx_px, "smoothed-y", G_TYPE_DOUBLE,
+      r.smoothed_path.dy_px, "smoothed-theta", G_TYPE_DOUBLE,
+      disstab::deg_from_rad (r.smoothed_path.angle_rad), "zoom", G_TYPE_DOUBLE,
+      r.zoom, "dzoom", G_TYPE_DOUBLE, r.estimate.scale, "analysed",
+      G_TYPE_BOOLEAN, (gboolean)r.analysed, "reanchored", G_TYPE_BOOLEAN,
+      (gboolean)r.reanchored, "limited", G_TYPE_BOOLEAN, (gboolean)r.limited,
+      NULL);
   gst_element_post_message (GST_ELEMENT (self),
       gst_message_new_element (GST_OBJECT (self), s));
 }
@@ -303,25 +307,25 @@ gst_disstab_post_motion (GstDisstab * self, const disstab::FrameResult & r,
  * coordinates (src/warp/normalised_matrix.hpp). transform_meta dropped
  * upstream's, which described the frame before this warp. */
 static void
-gst_disstab_add_transform_meta (GstBuffer * buf, const disstab::FrameResult & r)
+gst_disstab_add_transform_meta (GstBuffer *buf, const disstab::FrameResult &r)
 {
-  const std::array < double, 16 > m =
+  const std::array<double, 16> m =
       disstab::normalised_matrix (r.applied (), r.size);
   GstVideoAffineTransformationMeta *meta =
       gst_buffer_add_video_affine_transformation_meta (buf);
 
   for (int i = 0; i < 16; i++)
-    meta->matrix[i] = (gfloat) m[i];
+    meta->matrix[i] = (gfloat)m[i];
 }
 
 /* Emits the oldest held frame if its result is known: the base class maps
  * it and a pool buffer and calls transform_frame with state->current. */
 static GstFlowReturn
-gst_disstab_emit_ready_frame (GstDisstab * self, GstBuffer ** outbuf)
+gst_disstab_emit_ready_frame (GstDisstab *self, GstBuffer **outbuf)
 {
   GstBaseTransform *trans = GST_BASE_TRANSFORM (self);
   GstDisstabState *state = self->state;
-  std::optional < disstab::FrameResult > result;
+  std::optional<disstab::FrameResult> result;
   GstFlowReturn ret;
 
   if (state->stabilizer)
@@ -334,8 +338,8 @@ gst_disstab_emit_ready_frame (GstDisstab * self, GstBuffer ** outbuf)
   state->current = *result;
   trans->queued_buf = state->held.front ();
   state->held.pop_front ();
-  ret = GST_BASE_TRANSFORM_CLASS (parent_class)->generate_output (trans,
-      outbuf);
+  ret =
+      GST_BASE_TRANSFORM_CLASS (parent_class)->generate_output (trans, outbuf);
   if (ret == GST_FLOW_OK && *outbuf != NULL)
     gst_disstab_add_transform_meta (*outbuf, *result);
   if (ret == GST_FLOW_OK && *outbuf != NULL && state->post_messages)
@@ -344,7 +348,7 @@ gst_disstab_emit_ready_frame (GstDisstab * self, GstBuffer ** outbuf)
 }
 
 static GstFlowReturn
-gst_disstab_generate_output (GstBaseTransform * trans, GstBuffer ** outbuf)
+gst_disstab_generate_output (GstBaseTransform *trans, GstBuffer **outbuf)
 {
   GstDisstab *self = GST_DISSTAB (trans);
   GstFlowReturn ret = GST_FLOW_ERROR;
@@ -363,7 +367,7 @@ gst_disstab_generate_output (GstBaseTransform * trans, GstBuffer ** outbuf)
  * under that, one lost frame is 2). Without a frame rate a late frame and
  * a lost one cannot be told apart from timestamps. */
 static bool
-gst_disstab_detect_gap (GstDisstab * self, GstBuffer * buf)
+gst_disstab_detect_gap (GstDisstab *self, GstBuffer *buf)
 {
   GstDisstabState *state = self->state;
   const GstClockTime pts = GST_BUFFER_PTS (buf);
@@ -384,14 +388,17 @@ gst_disstab_detect_gap (GstDisstab * self, GstBuffer * buf)
   if (!GST_CLOCK_TIME_IS_VALID (pts) || !GST_CLOCK_TIME_IS_VALID (last))
     return gap;
   if (pts < last) {
-    GST_DEBUG_OBJECT (self, "PTS went back from %" GST_TIME_FORMAT " to %"
-        GST_TIME_FORMAT, GST_TIME_ARGS (last), GST_TIME_ARGS (pts));
+    GST_DEBUG_OBJECT (self,
+        "PTS went back from %" GST_TIME_FORMAT " to %" GST_TIME_FORMAT,
+        GST_TIME_ARGS (last), GST_TIME_ARGS (pts));
     return true;
   }
-  if (fps_n > 0 && fps_d > 0 && pts - last >
-      gst_util_uint64_scale (3 * GST_SECOND, fps_d, 2 * (guint64) fps_n)) {
-    GST_DEBUG_OBJECT (self, "PTS gap of %" GST_TIME_FORMAT " before %"
-        GST_TIME_FORMAT, GST_TIME_ARGS (pts - last), GST_TIME_ARGS (pts));
+  if (fps_n > 0 && fps_d > 0 &&
+      pts - last >
+          gst_util_uint64_scale (3 * GST_SECOND, fps_d, 2 * (guint64)fps_n)) {
+    GST_DEBUG_OBJECT (self,
+        "PTS gap of %" GST_TIME_FORMAT " before %" GST_TIME_FORMAT,
+        GST_TIME_ARGS (pts - last), GST_TIME_ARGS (pts));
     return true;
   }
   return gap;
@@ -401,7 +408,7 @@ gst_disstab_detect_gap (GstDisstab * self, GstBuffer * buf)
  * not a frame of the negotiated caps (too small for them, or a video meta
  * that does not fit); nothing was analysed. */
 static bool
-gst_disstab_analyse (GstDisstab * self, GstBuffer * buf)
+gst_disstab_analyse (GstDisstab *self, GstBuffer *buf)
 {
   GstDisstabState *state = self->state;
   GstVideoFrame frame;
@@ -417,8 +424,8 @@ gst_disstab_analyse (GstDisstab * self, GstBuffer * buf)
       state->stabilizer->discontinuity ();
     state->stabilizer->push (gst_disstab_luma_view (state->format, &frame),
         state->format.luma,
-        GST_BUFFER_PTS_IS_VALID (buf) ? (std::int64_t) GST_BUFFER_PTS (buf) :
-        -1);
+        GST_BUFFER_PTS_IS_VALID (buf) ? (std::int64_t)GST_BUFFER_PTS (buf)
+                                      : -1);
   } catch (...) {
     gst_video_frame_unmap (&frame);
     throw;
@@ -428,27 +435,27 @@ gst_disstab_analyse (GstDisstab * self, GstBuffer * buf)
 }
 
 static GstFlowReturn
-gst_disstab_submit_input_buffer (GstBaseTransform * trans,
-    gboolean is_discont, GstBuffer * input)
+gst_disstab_submit_input_buffer (GstBaseTransform *trans, gboolean is_discont,
+    GstBuffer *input)
 {
   GstDisstab *self = GST_DISSTAB (trans);
   GstBuffer *buf;
   GstFlowReturn ret;
 
   /* the base class negotiates and does QoS, then stashes the buffer */
-  ret = GST_BASE_TRANSFORM_CLASS (parent_class)->submit_input_buffer (trans,
-      is_discont, input);
+  ret = GST_BASE_TRANSFORM_CLASS (parent_class)
+            ->submit_input_buffer (trans, is_discont, input);
   /* nothing queued: QoS dropped the frame; the next one starts a new path */
-  if (ret == GST_BASE_TRANSFORM_FLOW_DROPPED
-      || (ret == GST_FLOW_OK && trans->queued_buf == NULL))
+  if (ret == GST_BASE_TRANSFORM_FLOW_DROPPED ||
+      (ret == GST_FLOW_OK && trans->queued_buf == NULL))
     self->state->frames_lost = true;
   if (ret != GST_FLOW_OK || trans->queued_buf == NULL)
     return ret;
   buf = trans->queued_buf;
   trans->queued_buf = NULL;
 
-  if (trans->segment.format == GST_FORMAT_TIME
-      && GST_BUFFER_PTS_IS_VALID (buf)) {
+  if (trans->segment.format == GST_FORMAT_TIME &&
+      GST_BUFFER_PTS_IS_VALID (buf)) {
     GstClockTime stream_time = gst_segment_to_stream_time (&trans->segment,
         GST_FORMAT_TIME, GST_BUFFER_PTS (buf));
     if (GST_CLOCK_TIME_IS_VALID (stream_time))
@@ -463,7 +470,8 @@ gst_disstab_submit_input_buffer (GstBaseTransform * trans,
   if (!analysed) {
     /* an upstream bug, not a reason to stop a live stream: dropped like
      * GstVideoFilter drops it, and the path restarts after the hole */
-    GST_WARNING_OBJECT (self, "invalid video buffer of %" G_GSIZE_FORMAT
+    GST_WARNING_OBJECT (self,
+        "invalid video buffer of %" G_GSIZE_FORMAT
         " bytes for %dx%d %s (%" G_GSIZE_FORMAT " bytes), dropped",
         gst_buffer_get_size (buf), GST_VIDEO_INFO_WIDTH (&self->state->info),
         GST_VIDEO_INFO_HEIGHT (&self->state->info),
@@ -474,7 +482,8 @@ gst_disstab_submit_input_buffer (GstBaseTransform * trans,
       GST_ELEMENT_WARNING (self, STREAM, FORMAT,
           ("Invalid video buffers received: dropped"),
           ("a buffer of %" G_GSIZE_FORMAT " bytes is not a %dx%d %s frame "
-              "(%" G_GSIZE_FORMAT " bytes)", gst_buffer_get_size (buf),
+           "(%" G_GSIZE_FORMAT " bytes)",
+              gst_buffer_get_size (buf),
               GST_VIDEO_INFO_WIDTH (&self->state->info),
               GST_VIDEO_INFO_HEIGHT (&self->state->info),
               GST_VIDEO_INFO_NAME (&self->state->info),
@@ -490,10 +499,9 @@ gst_disstab_submit_input_buffer (GstBaseTransform * trans,
 
 /* The core renders the frame: warp, border policy, mosaic. */
 static void
-gst_disstab_warp (GstDisstabState * state, GstVideoFrame * in,
-    GstVideoFrame * out)
+gst_disstab_warp (GstDisstabState *state, GstVideoFrame *in, GstVideoFrame *out)
 {
-  const GstDisstabFormat & format = state->format;
+  const GstDisstabFormat &format = state->format;
 
   gst_disstab_format_load (format, in, state->src_planes, false);
   gst_disstab_format_load (format, out, state->dst_planes, true);
@@ -503,8 +511,8 @@ gst_disstab_warp (GstDisstabState * state, GstVideoFrame * in,
 }
 
 static GstFlowReturn
-gst_disstab_transform_frame (GstVideoFilter * filter, GstVideoFrame * in,
-    GstVideoFrame * out)
+gst_disstab_transform_frame (GstVideoFilter *filter, GstVideoFrame *in,
+    GstVideoFrame *out)
 {
   GstDisstab *self = GST_DISSTAB (filter);
 
@@ -521,8 +529,8 @@ gst_disstab_transform_frame (GstVideoFilter * filter, GstVideoFrame * in,
  * and "video"-only metas are copied); an unwarped frame keeps its
  * geometry metas too. */
 static gboolean
-gst_disstab_transform_meta (GstBaseTransform * trans, GstBuffer * outbuf,
-    GstMeta * meta, GstBuffer * inbuf)
+gst_disstab_transform_meta (GstBaseTransform *trans, GstBuffer *outbuf,
+    GstMeta *meta, GstBuffer *inbuf)
 {
   GstDisstab *self = GST_DISSTAB (trans);
   const GType api = meta->info->api;
@@ -531,9 +539,10 @@ gst_disstab_transform_meta (GstBaseTransform * trans, GstBuffer * outbuf,
 
   if (api == GST_VIDEO_AFFINE_TRANSFORMATION_META_API_TYPE)
     return FALSE;
-  if (warped && (gst_meta_api_type_has_tag (api,
-              g_quark_from_static_string (GST_META_TAG_VIDEO_ORIENTATION_STR))
-          || gst_meta_api_type_has_tag (api,
+  if (warped &&
+      (gst_meta_api_type_has_tag (api,
+           g_quark_from_static_string (GST_META_TAG_VIDEO_ORIENTATION_STR)) ||
+          gst_meta_api_type_has_tag (api,
               g_quark_from_static_string (GST_META_TAG_VIDEO_SIZE_STR))))
     return FALSE;
   if (!warped && tags) {
@@ -541,22 +550,21 @@ gst_disstab_transform_meta (GstBaseTransform * trans, GstBuffer * outbuf,
      * is unchanged */
     static const gchar *const picture[] = { GST_META_TAG_VIDEO_STR,
       GST_META_TAG_VIDEO_ORIENTATION_STR, GST_META_TAG_VIDEO_SIZE_STR,
-      GST_META_TAG_VIDEO_COLORSPACE_STR, NULL
-    };
+      GST_META_TAG_VIDEO_COLORSPACE_STR, NULL };
     bool all_picture = true;
 
-    for (const gchar * const *t = tags; *t; t++)
+    for (const gchar *const *t = tags; *t; t++)
       all_picture = all_picture && g_strv_contains (picture, *t);
     if (all_picture)
       return TRUE;
   }
-  return GST_BASE_TRANSFORM_CLASS (parent_class)->transform_meta (trans,
-      outbuf, meta, inbuf);
+  return GST_BASE_TRANSFORM_CLASS (parent_class)
+      ->transform_meta (trans, outbuf, meta, inbuf);
 }
 
 /* Pushes every frame whose result is known, oldest first. */
 static GstFlowReturn
-gst_disstab_push_ready (GstDisstab * self)
+gst_disstab_push_ready (GstDisstab *self)
 {
   GstBaseTransform *trans = GST_BASE_TRANSFORM (self);
   GstFlowReturn ret = GST_FLOW_OK;
@@ -579,7 +587,7 @@ gst_disstab_push_ready (GstDisstab * self)
  * path they have and go out before the event (which would otherwise
  * overtake them downstream); the next frame starts a new path. */
 static void
-gst_disstab_gap (GstDisstab * self)
+gst_disstab_gap (GstDisstab *self)
 {
   self->state->frames_lost = true;
   if (!self->state->stabilizer || self->state->held.empty ())
@@ -590,7 +598,7 @@ gst_disstab_gap (GstDisstab * self)
 
 /* EOS or new caps: push out every held frame, oldest first. */
 static GstFlowReturn
-gst_disstab_drain (GstDisstab * self)
+gst_disstab_drain (GstDisstab *self)
 {
   GstFlowReturn ret;
 
@@ -608,7 +616,7 @@ gst_disstab_drain (GstDisstab * self)
 }
 
 static gboolean
-gst_disstab_sink_event (GstBaseTransform * trans, GstEvent * event)
+gst_disstab_sink_event (GstBaseTransform *trans, GstEvent *event)
 {
   GstDisstab *self = GST_DISSTAB (trans);
 
@@ -616,7 +624,7 @@ gst_disstab_sink_event (GstBaseTransform * trans, GstEvent * event)
     case GST_EVENT_EOS:
       gst_disstab_drain (self);
       break;
-    case GST_EVENT_CAPS:{
+    case GST_EVENT_CAPS: {
       /* the held frames go out in the caps they came in */
       GstCaps *current = gst_pad_get_current_caps (trans->sinkpad);
       GstCaps *caps;
@@ -640,15 +648,14 @@ gst_disstab_sink_event (GstBaseTransform * trans, GstEvent * event)
 }
 
 static gboolean
-gst_disstab_query (GstBaseTransform * trans, GstPadDirection direction,
-    GstQuery * query)
+gst_disstab_query (GstBaseTransform *trans, GstPadDirection direction,
+    GstQuery *query)
 {
   GstDisstab *self = GST_DISSTAB (trans);
   GstClockTime min, max, extra = 0;
   gboolean live;
 
-  if (!GST_BASE_TRANSFORM_CLASS (parent_class)->query (trans, direction,
-          query))
+  if (!GST_BASE_TRANSFORM_CLASS (parent_class)->query (trans, direction, query))
     return FALSE;
   if (direction != GST_PAD_SRC || GST_QUERY_TYPE (query) != GST_QUERY_LATENCY)
     return TRUE;
@@ -666,21 +673,22 @@ gst_disstab_query (GstBaseTransform * trans, GstPadDirection direction,
   if (GST_CLOCK_TIME_IS_VALID (max))
     max += extra;
   gst_query_set_latency (query, live, min, max);
-  GST_DEBUG_OBJECT (self, "latency: min %" GST_TIME_FORMAT " max %"
-      GST_TIME_FORMAT, GST_TIME_ARGS (min), GST_TIME_ARGS (max));
+  GST_DEBUG_OBJECT (self,
+      "latency: min %" GST_TIME_FORMAT " max %" GST_TIME_FORMAT,
+      GST_TIME_ARGS (min), GST_TIME_ARGS (max));
   return TRUE;
 }
 
 /* Held frames keep upstream buffers: ask for that many more. */
 static gboolean
-gst_disstab_propose_allocation (GstBaseTransform * trans,
-    GstQuery * decide_query, GstQuery * query)
+gst_disstab_propose_allocation (GstBaseTransform *trans, GstQuery *decide_query,
+    GstQuery *query)
 {
   GstDisstab *self = GST_DISSTAB (trans);
   guint extra;
 
-  if (!GST_BASE_TRANSFORM_CLASS (parent_class)->propose_allocation (trans,
-          decide_query, query))
+  if (!GST_BASE_TRANSFORM_CLASS (parent_class)
+           ->propose_allocation (trans, decide_query, query))
     return FALSE;
 
   GST_OBJECT_LOCK (self);
@@ -688,7 +696,7 @@ gst_disstab_propose_allocation (GstBaseTransform * trans,
   GST_OBJECT_UNLOCK (self);
 
   for (guint i = 0; extra > 0 && i < gst_query_get_n_allocation_pools (query);
-      i++) {
+       i++) {
     GstBufferPool *pool;
     guint size, min, max;
 
@@ -702,19 +710,20 @@ gst_disstab_propose_allocation (GstBaseTransform * trans,
 }
 
 static gboolean
-gst_disstab_set_framerate (GstDisstab * self, const GstVideoInfo * info)
+gst_disstab_set_framerate (GstDisstab *self, const GstVideoInfo *info)
 {
   GST_OBJECT_LOCK (self);
-  self->fps_n = GST_VIDEO_INFO_FPS_D (info) > 0 ?
-      MAX (GST_VIDEO_INFO_FPS_N (info), 0) : 0;
+  self->fps_n = GST_VIDEO_INFO_FPS_D (info) > 0
+                    ? MAX (GST_VIDEO_INFO_FPS_N (info), 0)
+                    : 0;
   self->fps_d = GST_VIDEO_INFO_FPS_D (info);
   GST_OBJECT_UNLOCK (self);
   return TRUE;
 }
 
 static gboolean
-gst_disstab_set_info (GstVideoFilter * filter, GstCaps *,
-    GstVideoInfo * in_info, GstCaps *, GstVideoInfo *)
+gst_disstab_set_info (GstVideoFilter *filter, GstCaps *, GstVideoInfo *in_info,
+    GstCaps *, GstVideoInfo *)
 {
   GstDisstab *self = GST_DISSTAB (filter);
   GstDisstabState *state = self->state;
@@ -728,9 +737,9 @@ gst_disstab_set_info (GstVideoFilter * filter, GstCaps *,
   if (GST_VIDEO_INFO_IS_INTERLACED (in_info)) {
     GST_ELEMENT_ERROR (self, STREAM, FORMAT,
         ("Interlaced video cannot be stabilized: deinterlace it first "
-            "(e.g. with deinterlace before disstab)"),
-        ("interlace-mode=%s", gst_video_interlace_mode_to_string
-            (GST_VIDEO_INFO_INTERLACE_MODE (in_info))));
+         "(e.g. with deinterlace before disstab)"),
+        ("interlace-mode=%s", gst_video_interlace_mode_to_string (
+                                  GST_VIDEO_INFO_INTERLACE_MODE (in_info))));
     return FALSE;
   }
 
@@ -745,7 +754,7 @@ gst_disstab_set_info (GstVideoFilter * filter, GstCaps *,
 }
 
 static gboolean
-gst_disstab_start (GstBaseTransform * trans)
+gst_disstab_start (GstBaseTransform *trans)
 {
   GstDisstab *self = GST_DISSTAB (trans);
 
@@ -754,7 +763,7 @@ gst_disstab_start (GstBaseTransform * trans)
 }
 
 static gboolean
-gst_disstab_stop (GstBaseTransform * trans)
+gst_disstab_stop (GstBaseTransform *trans)
 {
   GstDisstab *self = GST_DISSTAB (trans);
 
@@ -766,25 +775,27 @@ gst_disstab_stop (GstBaseTransform * trans)
 }
 
 static void
-gst_disstab_set_property (GObject * object, guint prop_id,
-    const GValue * value, GParamSpec * pspec)
+gst_disstab_set_property (GObject *object, guint prop_id, const GValue *value,
+    GParamSpec *pspec)
 {
   GstDisstab *self = GST_DISSTAB (object);
 
   GST_OBJECT_LOCK (self);
   /* the others (transform files) are taken when the element starts */
-  if (!(pspec->flags & GST_PARAM_MUTABLE_PLAYING)
-      && GST_STATE (self) > GST_STATE_READY)
-    GST_WARNING_OBJECT (self, "%s can only be set in the NULL or READY "
-        "state; ignored", g_param_spec_get_name (pspec));
+  if (!(pspec->flags & GST_PARAM_MUTABLE_PLAYING) &&
+      GST_STATE (self) > GST_STATE_READY)
+    GST_WARNING_OBJECT (self,
+        "%s can only be set in the NULL or READY "
+        "state; ignored",
+        g_param_spec_get_name (pspec));
   else if (!gst_disstab_settings_set (&self->settings, prop_id, value))
     G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
   GST_OBJECT_UNLOCK (self);
 }
 
 static void
-gst_disstab_get_property (GObject * object, guint prop_id, GValue * value,
-    GParamSpec * pspec)
+gst_disstab_get_property (GObject *object, guint prop_id, GValue *value,
+    GParamSpec *pspec)
 {
   GstDisstab *self = GST_DISSTAB (object);
 
@@ -795,7 +806,7 @@ gst_disstab_get_property (GObject * object, guint prop_id, GValue * value,
 }
 
 static void
-gst_disstab_finalize (GObject * object)
+gst_disstab_finalize (GObject *object)
 {
   GstDisstab *self = GST_DISSTAB (object);
 
@@ -807,7 +818,7 @@ gst_disstab_finalize (GObject * object)
 }
 
 static void
-gst_disstab_class_init (GstDisstabClass * klass)
+gst_disstab_class_init (GstDisstabClass *klass)
 {
   GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
   GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
@@ -835,7 +846,8 @@ gst_disstab_class_init (GstDisstabClass * klass)
       GST_DEBUG_FUNCPTR (gst_disstab_propose_allocation);
   trans_class->submit_input_buffer =
       GST_DEBUG_FUNCPTR (gst_disstab_submit_input_buffer);
-  trans_class->generate_output = GST_DEBUG_FUNCPTR (gst_disstab_generate_output);
+  trans_class->generate_output =
+      GST_DEBUG_FUNCPTR (gst_disstab_generate_output);
   filter_class->set_info = GST_DEBUG_FUNCPTR (gst_disstab_set_info);
   filter_class->transform_frame =
       GST_DEBUG_FUNCPTR (gst_disstab_transform_frame);
@@ -843,7 +855,7 @@ gst_disstab_class_init (GstDisstabClass * klass)
 }
 
 static void
-gst_disstab_init (GstDisstab * self)
+gst_disstab_init (GstDisstab *self)
 {
   new (&self->settings) GstDisstabSettings ();
   self->latency_frames = 0;

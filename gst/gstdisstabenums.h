@@ -31,8 +31,7 @@ G_BEGIN_DECLS
  * How the inter-frame camera motion is estimated. Numerically identical to
  * disstab::MethodKind.
  */
-typedef enum
-{
+typedef enum {
   GST_DISSTAB_METHOD_KMEANS = 0,
   GST_DISSTAB_METHOD_BLOCK = 1,
   GST_DISSTAB_METHOD_PHASE = 2,
@@ -58,8 +57,7 @@ typedef enum
  * How the intended camera path is derived from the measured one.
  * Numerically identical to disstab::SmootherKind.
  */
-typedef enum
-{
+typedef enum {
   GST_DISSTAB_SMOOTHER_KALMAN = 0,
   GST_DISSTAB_SMOOTHER_NONE = 1,
   GST_DISSTAB_SMOOTHER_MOVING_AVERAGE = 2,
@@ -77,8 +75,7 @@ typedef enum
  * How the camera path is measured. Numerically identical to
  * disstab::CompensationKind.
  */
-typedef enum
-{
+typedef enum {
   GST_DISSTAB_COMPENSATION_FRAME_TO_FRAME = 0,
   GST_DISSTAB_COMPENSATION_REFERENCE = 1,
 } GstDisstabCompensation;
@@ -98,8 +95,7 @@ typedef enum
  * The dense flow behind method=kmeans. Numerically identical to
  * disstab::DenseFlowKind.
  */
-typedef enum
-{
+typedef enum {
   GST_DISSTAB_FLOW_FARNEBACK = 0,
   GST_DISSTAB_FLOW_DIS = 1,
   GST_DISSTAB_FLOW_DIS_FINE = 2,
@@ -127,8 +123,7 @@ GType gst_disstab_flow_get_type (void);
  * What the output shows where the corrected frame has no source pixel.
  * Numerically identical to disstab::BorderKind.
  */
-typedef enum
-{
+typedef enum {
   GST_DISSTAB_BORDER_BLACK = 0,
   GST_DISSTAB_BORDER_REPLICATE = 1,
   GST_DISSTAB_BORDER_REFLECT = 2,
@@ -148,8 +143,7 @@ typedef enum
  * Which camera motion is estimated and corrected. Numerically identical to
  * disstab::MotionModel.
  */
-typedef enum
-{
+typedef enum {
   GST_DISSTAB_MOTION_MODEL_TRANSLATION = 0,
   GST_DISSTAB_MOTION_MODEL_RIGID = 1,
   GST_DISSTAB_MOTION_MODEL_SIMILARITY = 2,
@@ -165,8 +159,7 @@ typedef enum
  * What #GstDisstab:transform-input takes from the file. Numerically
  * identical to disstab::TransformInputMode.
  */
-typedef enum
-{
+typedef enum {
   GST_DISSTAB_TRANSFORM_INPUT_MODE_CORRECTION = 0,
   GST_DISSTAB_TRANSFORM_INPUT_MODE_RESMOOTH = 1,
 } GstDisstabTransformInputMode;
@@ -177,8 +170,8 @@ GType gst_disstab_border_get_type (void);
 #define GST_TYPE_DISSTAB_MOTION_MODEL (gst_disstab_motion_model_get_type ())
 GType gst_disstab_motion_model_get_type (void);
 
-#define GST_TYPE_DISSTAB_TRANSFORM_INPUT_MODE \
-    (gst_disstab_transform_input_mode_get_type ())
+#define GST_TYPE_DISSTAB_TRANSFORM_INPUT_MODE                                  \
+  (gst_disstab_transform_input_mode_get_type ())
 GType gst_disstab_transform_input_mode_get_type (void);
 
 #define GST_TYPE_DISSTAB_COMPENSATION (gst_disstab_compensation_get_type ())

@@ -22,20 +22,20 @@
 /* Packed 4:2:2 (YUY2, YVYU, UYVY): one plane of 4-byte macropixels with two
  * Y and one U and V sample. */
 static bool
-is_packed_422 (const GstVideoFormatInfo * finfo)
+is_packed_422 (const GstVideoFormatInfo *finfo)
 {
-  return !GST_VIDEO_FORMAT_INFO_IS_RGB (finfo)
-      && GST_VIDEO_FORMAT_INFO_N_PLANES (finfo) == 1
-      && GST_VIDEO_FORMAT_INFO_N_COMPONENTS (finfo) == 3
-      && GST_VIDEO_FORMAT_INFO_DEPTH (finfo, 0) == 8
-      && GST_VIDEO_FORMAT_INFO_PSTRIDE (finfo, GST_VIDEO_COMP_Y) == 2
-      && GST_VIDEO_FORMAT_INFO_PSTRIDE (finfo, GST_VIDEO_COMP_U) == 4
-      && GST_VIDEO_FORMAT_INFO_W_SUB (finfo, GST_VIDEO_COMP_U) == 1;
+  return !GST_VIDEO_FORMAT_INFO_IS_RGB (finfo) &&
+         GST_VIDEO_FORMAT_INFO_N_PLANES (finfo) == 1 &&
+         GST_VIDEO_FORMAT_INFO_N_COMPONENTS (finfo) == 3 &&
+         GST_VIDEO_FORMAT_INFO_DEPTH (finfo, 0) == 8 &&
+         GST_VIDEO_FORMAT_INFO_PSTRIDE (finfo, GST_VIDEO_COMP_Y) == 2 &&
+         GST_VIDEO_FORMAT_INFO_PSTRIDE (finfo, GST_VIDEO_COMP_U) == 4 &&
+         GST_VIDEO_FORMAT_INFO_W_SUB (finfo, GST_VIDEO_COMP_U) == 1;
 }
 
 /* Warped as a Y plane and a 2-channel UV plane (NV16's layout). */
 static void
-describe_packed_422 (const GstVideoInfo * info, GstDisstabFormat & format)
+describe_packed_422 (const GstVideoInfo *info, GstDisstabFormat &format)
 {
   const GstVideoFormatInfo *finfo = info->finfo;
   const double luma_black =
@@ -54,8 +54,8 @@ describe_packed_422 (const GstVideoInfo * info, GstDisstabFormat & format)
   format.packed_y = GST_VIDEO_FORMAT_INFO_POFFSET (finfo, GST_VIDEO_COMP_Y);
   format.packed_u = GST_VIDEO_FORMAT_INFO_POFFSET (finfo, GST_VIDEO_COMP_U);
   format.packed_v = GST_VIDEO_FORMAT_INFO_POFFSET (finfo, GST_VIDEO_COMP_V);
-  format.luma = format.packed_y == 0 ?
-      disstab::LumaSource::YUYV : disstab::LumaSource::UYVY;
+  format.luma = format.packed_y == 0 ? disstab::LumaSource::YUYV
+                                     : disstab::LumaSource::UYVY;
   format.luma_type = CV_8UC2;
 }
 
@@ -64,18 +64,19 @@ describe_packed_422 (const GstVideoInfo * info, GstDisstabFormat & format)
  * bytes (GST_VIDEO_FORMAT_INFO_POFFSET); a 16-bit sample starts at an even
  * byte. */
 static int
-sample_offset (const GstVideoFormatInfo * finfo, guint c)
+sample_offset (const GstVideoFormatInfo *finfo, guint c)
 {
   const int offset = GST_VIDEO_FORMAT_INFO_POFFSET (finfo, c);
 
-  return GST_VIDEO_FORMAT_INFO_DEPTH (finfo, c) > 8 && offset % 2 != 0 ?
-      2 * offset : offset;
+  return GST_VIDEO_FORMAT_INFO_DEPTH (finfo, c) > 8 && offset % 2 != 0
+             ? 2 * offset
+             : offset;
 }
 
 /* Plane layouts from the format description: 8-bit samples, or 16-bit
  * words (10-bit in the low bits, or MSB-aligned), up to four a pixel. */
 static void
-describe_planes (const GstVideoInfo * info, GstDisstabFormat & format)
+describe_planes (const GstVideoInfo *info, GstDisstabFormat &format)
 {
   const GstVideoFormatInfo *finfo = info->finfo;
   const bool rgb = GST_VIDEO_FORMAT_INFO_IS_RGB (finfo);
@@ -89,23 +90,25 @@ describe_planes (const GstVideoInfo * info, GstDisstabFormat & format)
 
   if (depth != 8 && depth != 10 && depth != 16)
     throw std::invalid_argument ("unsupported sample depth");
-  if (bytes == 2 && GST_VIDEO_FORMAT_INFO_IS_LE (finfo) != (G_BYTE_ORDER ==
-          G_LITTLE_ENDIAN))
+  if (bytes == 2 &&
+      GST_VIDEO_FORMAT_INFO_IS_LE (finfo) != (G_BYTE_ORDER == G_LITTLE_ENDIAN))
     throw std::invalid_argument ("16-bit samples not in host byte order");
   format.planes.resize (GST_VIDEO_INFO_N_PLANES (info));
-  for (GstDisstabPlane & p:format.planes)
-    p.format.border = cv::Scalar::all (255);    /* padding bytes such as RGBx's x */
+  for (GstDisstabPlane &p : format.planes)
+    p.format.border =
+        cv::Scalar::all (255); /* padding bytes such as RGBx's x */
 
   for (guint c = 0; c < GST_VIDEO_INFO_N_COMPONENTS (info); c++) {
-    GstDisstabPlane & p = format.planes.at (GST_VIDEO_FORMAT_INFO_PLANE (finfo,
-            c));
+    GstDisstabPlane &p =
+        format.planes.at (GST_VIDEO_FORMAT_INFO_PLANE (finfo, c));
     const int pstride = GST_VIDEO_FORMAT_INFO_PSTRIDE (finfo, c);
     const int channels = pstride / bytes;
     const int channel = sample_offset (finfo, c) / bytes;
 
-    if (pstride % bytes != 0 || channels < 1 || channels > 4
-        || channel >= channels || GST_VIDEO_FORMAT_INFO_DEPTH (finfo,
-            c) != depth || GST_VIDEO_FORMAT_INFO_SHIFT (finfo, c) != shift)
+    if (pstride % bytes != 0 || channels < 1 || channels > 4 ||
+        channel >= channels ||
+        GST_VIDEO_FORMAT_INFO_DEPTH (finfo, c) != depth ||
+        GST_VIDEO_FORMAT_INFO_SHIFT (finfo, c) != shift)
       throw std::invalid_argument ("unsupported pixel layout");
     p.cv_type = CV_MAKETYPE (bytes == 1 ? CV_8U : CV_16U, channels);
     p.width = GST_VIDEO_INFO_COMP_WIDTH (info, c);
@@ -121,11 +124,11 @@ describe_planes (const GstVideoInfo * info, GstDisstabFormat & format)
           (c == GST_VIDEO_COMP_Y ? luma_black : 128.0) * level;
   }
   format.luma_type = format.planes.at (0).cv_type;
-  format.low_bits = (int) shift;
+  format.low_bits = (int)shift;
 }
 
 static disstab::LumaSource
-luma_source (const GstVideoInfo * info)
+luma_source (const GstVideoInfo *info)
 {
   const GstVideoFormatInfo *finfo = info->finfo;
   const int pstride = GST_VIDEO_FORMAT_INFO_PSTRIDE (finfo, 0);
@@ -141,10 +144,10 @@ luma_source (const GstVideoInfo * info)
       return disstab::LumaSource::Grey10;
     throw std::invalid_argument ("unsupported luma layout");
   }
-  const bool r_first = GST_VIDEO_FORMAT_INFO_POFFSET (finfo,
-      GST_VIDEO_COMP_R) == 0;
-  const bool b_first = GST_VIDEO_FORMAT_INFO_POFFSET (finfo,
-      GST_VIDEO_COMP_B) == 0;
+  const bool r_first =
+      GST_VIDEO_FORMAT_INFO_POFFSET (finfo, GST_VIDEO_COMP_R) == 0;
+  const bool b_first =
+      GST_VIDEO_FORMAT_INFO_POFFSET (finfo, GST_VIDEO_COMP_B) == 0;
   if (depth == 8 && pstride == 4 && (r_first || b_first))
     return r_first ? disstab::LumaSource::RGBA : disstab::LumaSource::BGRA;
   if (depth == 8 && pstride == 3 && (r_first || b_first))
@@ -153,7 +156,7 @@ luma_source (const GstVideoInfo * info)
 }
 
 GstDisstabFormat
-gst_disstab_format_from_info (const GstVideoInfo * info)
+gst_disstab_format_from_info (const GstVideoInfo *info)
 {
   GstDisstabFormat format;
 
@@ -163,20 +166,20 @@ gst_disstab_format_from_info (const GstVideoInfo * info)
     describe_planes (info, format);
     format.luma = luma_source (info);
   }
-  for (const GstDisstabPlane & p:format.planes)
+  for (const GstDisstabPlane &p : format.planes)
     format.plane_formats.push_back (p.format);
   return format;
 }
 
 static cv::Mat
-frame_plane (GstVideoFrame * frame, guint p, int width, int height, int type)
+frame_plane (GstVideoFrame *frame, guint p, int width, int height, int type)
 {
   return cv::Mat (height, width, type, GST_VIDEO_FRAME_PLANE_DATA (frame, p),
       GST_VIDEO_FRAME_PLANE_STRIDE (frame, p));
 }
 
 cv::Mat
-gst_disstab_luma_view (const GstDisstabFormat & format, GstVideoFrame * frame)
+gst_disstab_luma_view (const GstDisstabFormat &format, GstVideoFrame *frame)
 {
   return frame_plane (frame, 0, GST_VIDEO_FRAME_WIDTH (frame),
       GST_VIDEO_FRAME_HEIGHT (frame), format.luma_type);
@@ -184,29 +187,29 @@ gst_disstab_luma_view (const GstDisstabFormat & format, GstVideoFrame * frame)
 
 /* The macropixels of a packed 4:2:2 frame, one CV_8UC4 pixel each. */
 static cv::Mat
-macropixels (const GstDisstabFormat & format, GstVideoFrame * frame)
+macropixels (const GstDisstabFormat &format, GstVideoFrame *frame)
 {
-  return frame_plane (frame, 0, format.planes[1].width,
-      format.planes[1].height, CV_8UC4);
+  return frame_plane (frame, 0, format.planes[1].width, format.planes[1].height,
+      CV_8UC4);
 }
 
 void
-gst_disstab_format_load (const GstDisstabFormat & format,
-    GstVideoFrame * frame, std::vector < cv::Mat > &planes, bool output)
+gst_disstab_format_load (const GstDisstabFormat &format, GstVideoFrame *frame,
+    std::vector<cv::Mat> &planes, bool output)
 {
   planes.resize (format.planes.size ());
   if (format.packed_y < 0) {
     for (guint p = 0; p < format.planes.size (); p++) {
-      const GstDisstabPlane & l = format.planes[p];
+      const GstDisstabPlane &l = format.planes[p];
       planes[p] = frame_plane (frame, p, l.width, l.height, l.cv_type);
     }
     return;
   }
   for (guint p = 0; p < format.planes.size (); p++) {
-    const GstDisstabPlane & l = format.planes[p];
-    if (planes[p].u == NULL)    /* a view of an earlier frame: not ours */
+    const GstDisstabPlane &l = format.planes[p];
+    if (planes[p].u == NULL) /* a view of an earlier frame: not ours */
       planes[p].release ();
-    planes[p].create (l.height, l.width, l.cv_type);    /* reused */
+    planes[p].create (l.height, l.width, l.cv_type); /* reused */
   }
   if (output)
     return;
@@ -218,15 +221,15 @@ gst_disstab_format_load (const GstDisstabFormat & format,
 }
 
 void
-gst_disstab_format_store (const GstDisstabFormat & format,
-    std::vector < cv::Mat > &planes, GstVideoFrame * frame)
+gst_disstab_format_store (const GstDisstabFormat &format,
+    std::vector<cv::Mat> &planes, GstVideoFrame *frame)
 {
   if (format.low_bits > 0) {
     /* round to the format's precision */
     const double half = double (1 << (format.low_bits - 1));
-    const cv::Scalar mask = cv::Scalar::all (double (0xffff &
-            ~((1 << format.low_bits) - 1)));
-    for (cv::Mat & plane:planes) {
+    const cv::Scalar mask =
+        cv::Scalar::all (double (0xffff & ~((1 << format.low_bits) - 1)));
+    for (cv::Mat &plane : planes) {
       cv::add (plane, cv::Scalar::all (half), plane);
       cv::bitwise_and (plane, mask, plane);
     }

@@ -17,28 +17,29 @@
 
 /* The raw video formats the element accepts, for its pad templates
  * (docs/element.md, Caps). */
-#define GST_DISSTAB_VIDEO_FORMATS "{ I420, YV12, NV12, NV21, NV16, NV61, " \
-    "NV24, Y41B, Y42B, Y444, YUY2, YVYU, UYVY, GRAY8, RGB, BGR, RGBA, " \
-    "BGRA, RGBx, BGRx, I420_10LE, I422_10LE, Y444_10LE, P010_10LE, " \
-    "GRAY16_LE }"
+#define GST_DISSTAB_VIDEO_FORMATS                                              \
+  "{ I420, YV12, NV12, NV21, NV16, NV61, "                                     \
+  "NV24, Y41B, Y42B, Y444, YUY2, YVYU, UYVY, GRAY8, RGB, BGR, RGBA, "          \
+  "BGRA, RGBx, BGRx, I420_10LE, I422_10LE, Y444_10LE, P010_10LE, "             \
+  "GRAY16_LE }"
 
 /* One plane the core warps: a plane of the frame, or for packed 4:2:2 one
  * unpacked from it. */
 struct GstDisstabPlane
 {
   int width = 0, height = 0, cv_type = CV_8UC1;
-  disstab::PlaneFormat format;  /* subsampling and black */
+  disstab::PlaneFormat format; /* subsampling and black */
 };
 
 /* How the core sees frames of one negotiated format: the planes it warps,
  * where the luma it analyses is, and what the element converts. */
 struct GstDisstabFormat
 {
-  std::vector < GstDisstabPlane > planes;
+  std::vector<GstDisstabPlane> planes;
   /* the planes' formats, as Stabilizer::render takes them */
-  std::vector < disstab::PlaneFormat > plane_formats;
+  std::vector<disstab::PlaneFormat> plane_formats;
   disstab::LumaSource luma = disstab::LumaSource::Grey;
-  int luma_type = CV_8UC1;      /* the luma view of plane 0 */
+  int luma_type = CV_8UC1; /* the luma view of plane 0 */
   /* packed 4:2:2 (YUY2, YVYU, UYVY): byte offsets of Y, U and V in a
    * 4-byte macropixel; warped as a Y and a UV plane, unpacked and packed
    * again around the warp. -1: not packed. */
@@ -48,19 +49,19 @@ struct GstDisstabFormat
 };
 
 /* Throws std::invalid_argument for a format the core cannot take. */
-GstDisstabFormat gst_disstab_format_from_info (const GstVideoInfo * info);
+GstDisstabFormat gst_disstab_format_from_info (const GstVideoInfo *info);
 
 /* The luma the core analyses, a view of the frame's plane 0 (packed
  * formats too: the core reads their Y bytes in place). */
-cv::Mat gst_disstab_luma_view (const GstDisstabFormat & format,
-    GstVideoFrame * frame);
+cv::Mat gst_disstab_luma_view (const GstDisstabFormat &format,
+    GstVideoFrame *frame);
 
 /* The planes of @frame as the core warps them: views, or for packed 4:2:2
  * the unpacked planes (in @planes' own buffers, reused). Output planes are
  * written back with gst_disstab_format_store after the warp. */
-void gst_disstab_format_load (const GstDisstabFormat & format,
-    GstVideoFrame * frame, std::vector < cv::Mat > &planes, bool output);
-void gst_disstab_format_store (const GstDisstabFormat & format,
-    std::vector < cv::Mat > &planes, GstVideoFrame * frame);
+void gst_disstab_format_load (const GstDisstabFormat &format,
+    GstVideoFrame *frame, std::vector<cv::Mat> &planes, bool output);
+void gst_disstab_format_store (const GstDisstabFormat &format,
+    std::vector<cv::Mat> &planes, GstVideoFrame *frame);
 
 #endif /* __GST_DISSTAB_FORMAT_H__ */

@@ -17,19 +17,19 @@
  * GST_OBJECT_LOCK. */
 struct GstDisstabSettings
 {
-  disstab::StabilizerConfig config;     /* what the core gets, as it is */
-  bool post_messages = false;   /* the element's own; read at every frame */
-  bool dirty = false;           /* config changed since the core took it */
+  disstab::StabilizerConfig config; /* what the core gets, as it is */
+  bool post_messages = false;       /* the element's own; read at every frame */
+  bool dirty = false;               /* config changed since the core took it */
 };
 
 /* Installs every property of the table (gstdisstabproperties.cpp), with
  * the core's defaults; property ids are table rows. */
-void gst_disstab_install_properties (GObjectClass * klass);
+void gst_disstab_install_properties (GObjectClass *klass);
 
 /* FALSE: @prop_id is not one of the table's. */
-gboolean gst_disstab_settings_set (GstDisstabSettings * settings,
-    guint prop_id, const GValue * value);
-gboolean gst_disstab_settings_get (const GstDisstabSettings * settings,
-    guint prop_id, GValue * value);
+gboolean gst_disstab_settings_set (GstDisstabSettings *settings, guint prop_id,
+    const GValue *value);
+gboolean gst_disstab_settings_get (const GstDisstabSettings *settings,
+    guint prop_id, GValue *value);
 
 #endif /* __GST_DISSTAB_PROPERTIES_H__ */

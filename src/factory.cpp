@@ -9,12 +9,12 @@
 #include "estimators/harris_estimator.hpp"
 #include "estimators/kmeans_flow_estimator.hpp"
 #include "estimators/phase_correlation_estimator.hpp"
-#include "plan/held_plan.hpp"
-#include "plan/smoothed_plan.hpp"
-#include "plan/zoom_smoother.hpp"
 #include "plan/budget_clamp.hpp"
 #include "plan/causal_gimbal.hpp"
 #include "plan/constrained_planner.hpp"
+#include "plan/held_plan.hpp"
+#include "plan/smoothed_plan.hpp"
+#include "plan/zoom_smoother.hpp"
 #include "smoothing/kalman_smoother.hpp"
 #include "smoothing/moving_average_smoother.hpp"
 #include "smoothing/passthrough_smoother.hpp"
@@ -54,19 +54,19 @@ private:
 // motion-model=similarity (the other methods have no zoom fit: rigid).
 std::unique_ptr<MotionEstimator> make_method(const StabilizerConfig& config) {
     switch (config.method) {
-    case MethodKind::KMeans:
-        return std::make_unique<KMeansFlowEstimator>(config.kmeans);
-    case MethodKind::Block:
-        return std::make_unique<BlockMatchingEstimator>(config.block);
-    case MethodKind::Phase:
-        return std::make_unique<PhaseCorrelationEstimator>(config.phase);
-    case MethodKind::Harris: {
-        HarrisOptions o = config.harris;
-        o.report_scale = o.report_scale || config.motion_model == MotionModel::Similarity;
-        return std::make_unique<HarrisEstimator>(o);
-    }
-    case MethodKind::Anisotropy:
-        return std::make_unique<AnisotropyEstimator>(config.anisotropy);
+        case MethodKind::KMeans:
+            return std::make_unique<KMeansFlowEstimator>(config.kmeans);
+        case MethodKind::Block:
+            return std::make_unique<BlockMatchingEstimator>(config.block);
+        case MethodKind::Phase:
+            return std::make_unique<PhaseCorrelationEstimator>(config.phase);
+        case MethodKind::Harris: {
+            HarrisOptions o = config.harris;
+            o.report_scale = o.report_scale || config.motion_model == MotionModel::Similarity;
+            return std::make_unique<HarrisEstimator>(o);
+        }
+        case MethodKind::Anisotropy:
+            return std::make_unique<AnisotropyEstimator>(config.anisotropy);
     }
     throw std::invalid_argument("unknown motion estimation method");
 }
@@ -84,14 +84,15 @@ namespace {
 
 std::unique_ptr<TrajectorySmoother> make_unbudgeted(const StabilizerConfig& config) {
     switch (config.smoother) {
-    case SmootherKind::Kalman:
-        return std::make_unique<KalmanSmoother>(config.kalman, std::max(0, config.lookahead_frames));
-    case SmootherKind::None:
-        return std::make_unique<PassthroughSmoother>();
-    case SmootherKind::MovingAverage:
-        return std::make_unique<MovingAverageSmoother>(std::max(1, config.lookahead_frames));
-    case SmootherKind::Planner:
-        break;
+        case SmootherKind::Kalman:
+            return std::make_unique<KalmanSmoother>(config.kalman,
+                                                    std::max(0, config.lookahead_frames));
+        case SmootherKind::None:
+            return std::make_unique<PassthroughSmoother>();
+        case SmootherKind::MovingAverage:
+            return std::make_unique<MovingAverageSmoother>(std::max(1, config.lookahead_frames));
+        case SmootherKind::Planner:
+            break;
     }
     throw std::invalid_argument("unknown trajectory smoother");
 }

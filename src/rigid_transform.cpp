@@ -66,7 +66,11 @@ cv::Matx23d to_matrix(const ZoomedTransform& t, const cv::Point2d& c) {
             z * m(1, 0), z * m(1, 1), c.y + z * (m(1, 2) - c.y)};
 }
 
-double deg_from_rad(double rad) { return rad * 180.0 / M_PI; }
-double rad_from_deg(double deg) { return deg * M_PI / 180.0; }
+double deg_from_rad(double rad) {
+    return rad * 180.0 / M_PI;
+}
+double rad_from_deg(double deg) {
+    return deg * M_PI / 180.0;
+}
 
 }  // namespace disstab

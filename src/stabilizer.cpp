@@ -25,7 +25,8 @@ void Stabilizer::build() {
     if (!(config_.analysis_scale > 0.0 && config_.analysis_scale <= 1.0))
         throw std::invalid_argument("analysis scale must be in (0, 1]");
     stages_ = make_stages_(config_);
-    if (!stages_.estimator || !stages_.check || !stages_.camera_path || !stages_.planner || !stages_.compensator)
+    if (!stages_.estimator || !stages_.check || !stages_.camera_path || !stages_.planner ||
+        !stages_.compensator)
         throw std::invalid_argument("Stabilizer: the stage factory left a stage out");
     make_pool();
     correction_.configure(config_);
@@ -128,7 +129,8 @@ void Stabilizer::push_analysed(FrameResult& result, const cv::Mat& frame, LumaSo
     double s = config_.analysis_scale;
     if (config_.analysis_max_px > 0)
         s = std::min(s, double(config_.analysis_max_px) / std::max(frame.cols, frame.rows));
-    const cv::Size analysis_size(int(std::lround(frame.cols * s)), int(std::lround(frame.rows * s)));
+    const cv::Size analysis_size(int(std::lround(frame.cols * s)),
+                                 int(std::lround(frame.rows * s)));
     const bool big_enough = analysis_size.width >= config_.min_analysis_px &&
                             analysis_size.height >= config_.min_analysis_px;
 
@@ -185,8 +187,8 @@ void Stabilizer::push_from_file(FrameResult& result) {
     const bool correction_mode = config_.transform_input_mode == TransformInputMode::Correction;
     if (!rec) {
         if (!warned_input_) {
-            log(LogLevel::Warning, "transform file '" + config_.transform_input + "' has no record for frame " +
-                                       std::to_string(result.index) +
+            log(LogLevel::Warning, "transform file '" + config_.transform_input +
+                                       "' has no record for frame " + std::to_string(result.index) +
                                        "; frames without one pass uncorrected");
             warned_input_ = true;
         }
@@ -310,9 +312,12 @@ std::optional<FrameResult> Stabilizer::pop() {
 void Stabilizer::render(const FrameResult& result, const std::vector<cv::Mat>& in,
                         std::vector<cv::Mat>& out, const std::vector<PlaneFormat>& planes) {
     const ScopedWorkerPool threads(pool_.get());
-    renderer_.render(*stages_.compensator, config_.border.kind, result, in, out, result.size, planes);
+    renderer_.render(*stages_.compensator, config_.border.kind, result, in, out, result.size,
+                     planes);
 }
 
-void Stabilizer::drain() { stages_.planner->drain(); }
+void Stabilizer::drain() {
+    stages_.planner->drain();
+}
 
 }  // namespace disstab

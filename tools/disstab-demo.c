@@ -26,10 +26,20 @@
 
 /* The fields of a "disstab" element message, in CSV column order. */
 static const char *const motion_fields[] = {
-  "timestamp", "dx", "dy", "dtheta", "confidence",
-  "correction-x", "correction-y", "correction-theta",
-  "path-x", "path-y", "path-theta",
-  "smoothed-x", "smoothed-y", "smoothed-theta",
+  "timestamp",
+  "dx",
+  "dy",
+  "dtheta",
+  "confidence",
+  "correction-x",
+  "correction-y",
+  "correction-theta",
+  "path-x",
+  "path-y",
+  "path-theta",
+  "smoothed-x",
+  "smoothed-y",
+  "smoothed-theta",
   "analysed",
 };
 #define N_MOTION_FIELDS (G_N_ELEMENTS (motion_fields))
@@ -41,7 +51,7 @@ typedef struct
 } CapsProbeData;
 
 static void
-usage (FILE * to)
+usage (FILE *to)
 {
   fprintf (to,
       "usage: disstab-demo [options] INPUT OUTPUT [MOTION.csv]\n"
@@ -60,7 +70,7 @@ usage (FILE * to)
  * place the stabilized half right of the input here, so the compositor
  * negotiates an output twice as wide. */
 static GstPadProbeReturn
-on_tee_event (GstPad * pad, GstPadProbeInfo * info, gpointer user_data)
+on_tee_event (GstPad *pad, GstPadProbeInfo *info, gpointer user_data)
 {
   CapsProbeData *data = user_data;
   GstEvent *event = GST_PAD_PROBE_INFO_EVENT (info);
@@ -68,7 +78,7 @@ on_tee_event (GstPad * pad, GstPadProbeInfo * info, gpointer user_data)
   GstVideoInfo vinfo;
   GstPad *right;
 
-  (void) pad;
+  (void)pad;
   if (GST_EVENT_TYPE (event) != GST_EVENT_CAPS)
     return GST_PAD_PROBE_OK;
   gst_event_parse_caps (event, &caps);
@@ -86,16 +96,16 @@ on_tee_event (GstPad * pad, GstPadProbeInfo * info, gpointer user_data)
 }
 
 static void
-append_value (GString * out, const GValue * v)
+append_value (GString *out, const GValue *v)
 {
   gchar buf[G_ASCII_DTOSTR_BUF_SIZE];
 
   if (G_VALUE_HOLDS_DOUBLE (v)) {
-    g_string_append (out, g_ascii_formatd (buf, sizeof buf, "%.6f",
-            g_value_get_double (v)));
+    g_string_append (out,
+        g_ascii_formatd (buf, sizeof buf, "%.6f", g_value_get_double (v)));
   } else if (G_VALUE_HOLDS_FLOAT (v)) {
-    g_string_append (out, g_ascii_formatd (buf, sizeof buf, "%.6f",
-            g_value_get_float (v)));
+    g_string_append (out,
+        g_ascii_formatd (buf, sizeof buf, "%.6f", g_value_get_float (v)));
   } else if (G_VALUE_HOLDS_BOOLEAN (v)) {
     g_string_append (out, g_value_get_boolean (v) ? "1" : "0");
   } else if (G_VALUE_HOLDS_INT (v)) {
@@ -121,7 +131,7 @@ append_value (GString * out, const GValue * v)
 }
 
 static gboolean
-is_disstab_message (GstMessage * msg)
+is_disstab_message (GstMessage *msg)
 {
   const GstStructure *s = gst_message_get_structure (msg);
   if (!s)
@@ -130,7 +140,7 @@ is_disstab_message (GstMessage * msg)
 }
 
 static gboolean
-ends_with_ci (const gchar * s, const gchar * suffix)
+ends_with_ci (const gchar *s, const gchar *suffix)
 {
   gsize ls = strlen (s), lx = strlen (suffix);
   return ls >= lx && g_ascii_strcasecmp (s + ls - lx, suffix) == 0;
@@ -213,12 +223,14 @@ main (int argc, char **argv)
   } else {
     GstElementFactory *x264 = gst_element_factory_find ("x264enc");
     if (!x264) {
-      fprintf (stderr, "disstab-demo: x264enc not found (Debian: "
+      fprintf (stderr,
+          "disstab-demo: x264enc not found (Debian: "
           "gstreamer1.0-plugins-ugly); write an .avi output instead\n");
       return 1;
     }
     gst_object_unref (x264);
-    encode = "x264enc speed-preset=veryfast pass=qual quantizer=21 "
+    encode =
+        "x264enc speed-preset=veryfast pass=qual quantizer=21 "
         "key-int-max=60 ! video/x-h264,profile=high ! mp4mux faststart=true";
   }
   if (labels) {
@@ -227,7 +239,7 @@ main (int argc, char **argv)
       gst_object_unref (overlay);
     } else {
       fprintf (stderr, "disstab-demo: warning: textoverlay not found "
-          "(Debian: gstreamer1.0-x), the halves get no labels\n");
+                       "(Debian: gstreamer1.0-x), the halves get no labels\n");
       labels = FALSE;
     }
   }
@@ -239,15 +251,20 @@ main (int argc, char **argv)
        * and time, or a large frame times the held frames overflows the
        * queue's 10 MB default and the compositor never gets its pair. Both
        * halves drain at one rate, so it holds at most the look-ahead. */
-      "t. ! queue max-size-bytes=0 max-size-time=0 max-size-buffers=0 ! %s mix.sink_0 "
-      "t. ! queue ! disstab name=stab post-messages=true %s ! queue ! %s mix.sink_1 "
+      "t. ! queue max-size-bytes=0 max-size-time=0 max-size-buffers=0 ! %s "
+      "mix.sink_0 "
+      "t. ! queue ! disstab name=stab post-messages=true %s ! queue ! %s "
+      "mix.sink_1 "
       "compositor name=mix background=black ! videoconvert ! %s "
       "! filesink name=sink",
       labels ? "textoverlay text=input valignment=top halignment=left "
-      "shaded-background=true font-desc=\"Sans 12\" !" : "",
+               "shaded-background=true font-desc=\"Sans 12\" !"
+             : "",
       props,
       labels ? "textoverlay text=stabilized valignment=top halignment=left "
-      "shaded-background=true font-desc=\"Sans 12\" !" : "", encode);
+               "shaded-background=true font-desc=\"Sans 12\" !"
+             : "",
+      encode);
 
   pipeline = gst_parse_launch_full (description, NULL,
       GST_PARSE_FLAG_FATAL_ERRORS, &error);
@@ -258,7 +275,8 @@ main (int argc, char **argv)
     if (stab)
       gst_object_unref (stab);
     else
-      fprintf (stderr, "disstab-demo: the disstab element was not found; "
+      fprintf (stderr,
+          "disstab-demo: the disstab element was not found; "
           "for an uninstalled build set GST_PLUGIN_PATH=build/gst\n");
     fprintf (stderr, "disstab-demo: pipeline was: %s\n", description);
     g_clear_error (&error);
@@ -288,7 +306,7 @@ main (int argc, char **argv)
       goto out;
     }
     fputs ("frame", csv);
-    for (i = 0; i < (int) N_MOTION_FIELDS; i++)
+    for (i = 0; i < (int)N_MOTION_FIELDS; i++)
       fprintf (csv, ",%s", motion_fields[i]);
     fputc ('\n', csv);
   }
@@ -303,14 +321,14 @@ main (int argc, char **argv)
   for (;;) {
     GstMessage *msg = gst_bus_timed_pop_filtered (bus, GST_CLOCK_TIME_NONE,
         GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_WARNING |
-        GST_MESSAGE_ELEMENT);
+            GST_MESSAGE_ELEMENT);
     gboolean done = FALSE;
 
     switch (GST_MESSAGE_TYPE (msg)) {
       case GST_MESSAGE_EOS:
         done = TRUE;
         break;
-      case GST_MESSAGE_ERROR:{
+      case GST_MESSAGE_ERROR: {
         GError *err = NULL;
         gchar *dbg = NULL;
         gst_message_parse_error (msg, &err, &dbg);
@@ -324,7 +342,7 @@ main (int argc, char **argv)
         done = TRUE;
         break;
       }
-      case GST_MESSAGE_WARNING:{
+      case GST_MESSAGE_WARNING: {
         GError *err = NULL;
         gchar *dbg = NULL;
         gst_message_parse_warning (msg, &err, &dbg);
@@ -334,7 +352,7 @@ main (int argc, char **argv)
         g_free (dbg);
         break;
       }
-      case GST_MESSAGE_ELEMENT:{
+      case GST_MESSAGE_ELEMENT: {
         const GstStructure *s;
         gdouble conf;
         gboolean an;
@@ -348,15 +366,17 @@ main (int argc, char **argv)
         if (csv) {
           GString *row = g_string_new (NULL);
           g_string_append_printf (row, "%" G_GUINT64_FORMAT, rows);
-          for (i = 0; i < (int) N_MOTION_FIELDS; i++) {
+          for (i = 0; i < (int)N_MOTION_FIELDS; i++) {
             const GValue *v = gst_structure_get_value (s, motion_fields[i]);
             g_string_append_c (row, ',');
             if (v) {
               append_value (row, v);
             } else if (!missing_reported) {
               gchar *str = gst_structure_to_string (s);
-              fprintf (stderr, "disstab-demo: warning: message has no field "
-                  "'%s' (column left empty): %s\n", motion_fields[i], str);
+              fprintf (stderr,
+                  "disstab-demo: warning: message has no field "
+                  "'%s' (column left empty): %s\n",
+                  motion_fields[i], str);
               g_free (str);
               missing_reported = TRUE;
             }
@@ -380,19 +400,23 @@ main (int argc, char **argv)
   if (status == 0 && !quiet) {
     gdouble secs = (g_get_monotonic_time () - t_start) / 1e6;
     printf ("disstab-demo: %" G_GUINT64_FORMAT " frames in %.1f s "
-        "(%.1f frames/s), %" G_GUINT64_FORMAT " analysed, mean confidence %.3f"
-        " -> %s%s%s\n", rows, secs, secs > 0 ? rows / secs : 0.0, analysed,
+            "(%.1f frames/s), %" G_GUINT64_FORMAT
+            " analysed, mean confidence %.3f"
+            " -> %s%s%s\n",
+        rows, secs, secs > 0 ? rows / secs : 0.0, analysed,
         rows ? confidence_sum / rows : 0.0, output, csv_path ? ", " : "",
         csv_path ? csv_path : "");
   }
   if (status == 0 && rows == 0) {
     fprintf (stderr, "disstab-demo: the element posted no messages "
-        "(is post-messages supported?)\n");
+                     "(is post-messages supported?)\n");
     status = 1;
   }
-  if (status == 0 && expect_frames >= 0 && rows != (guint64) expect_frames) {
-    fprintf (stderr, "disstab-demo: expected %" G_GINT64_FORMAT " messages, "
-        "got %" G_GUINT64_FORMAT "\n", expect_frames, rows);
+  if (status == 0 && expect_frames >= 0 && rows != (guint64)expect_frames) {
+    fprintf (stderr,
+        "disstab-demo: expected %" G_GINT64_FORMAT " messages, "
+        "got %" G_GUINT64_FORMAT "\n",
+        expect_frames, rows);
     status = 1;
   }
 

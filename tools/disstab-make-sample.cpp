@@ -121,7 +121,8 @@ Options parse(int argc, char** argv) {
             std::string v = next();
             int w = 0, h = 0;
             char x = 0, extra = 0;
-            if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
+            if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 ||
+                (x != 'x' && x != 'X'))
                 die("--size: expected WxH, got '" + v + "'");
             o.size = {w, h};
         } else if (a == "--fps") {
@@ -200,8 +201,10 @@ int main(int argc, char** argv) {
         profile.pan_px_per_frame = cv::Point2d(o.pan_px, 0.0);
         profile.seed = o.seed * 7919 + 7;
         const std::vector<disstab::RigidTransform> poses = synth::camera_path(profile, o.frames);
-        const std::vector<disstab::RigidTransform> intended = synth::intended_path(profile, o.frames);
-        if (static_cast<int>(poses.size()) != o.frames || static_cast<int>(intended.size()) != o.frames)
+        const std::vector<disstab::RigidTransform> intended =
+            synth::intended_path(profile, o.frames);
+        if (static_cast<int>(poses.size()) != o.frames ||
+            static_cast<int>(intended.size()) != o.frames)
             die("camera_path/intended_path returned the wrong number of poses");
 
         // OpenCV's own MJPEG writer: always built into videoio, no FFmpeg
@@ -240,11 +243,12 @@ int main(int argc, char** argv) {
         truth.close();
         if (!truth) die("error writing '" + o.truth + "'");
 
-        std::printf("disstab-make-sample: %d frames %dx%d @ %g fps (%s, %d moving object%s, "
-                    "mean coverage %.1f%%) -> %s, truth -> %s\n",
-                    o.frames, o.size.width, o.size.height, o.fps, o.colour ? "colour" : "grey",
-                    o.objects, o.objects == 1 ? "" : "s", 100.0 * coverage_sum / o.frames,
-                    o.out.c_str(), o.truth.c_str());
+        std::printf(
+            "disstab-make-sample: %d frames %dx%d @ %g fps (%s, %d moving object%s, "
+            "mean coverage %.1f%%) -> %s, truth -> %s\n",
+            o.frames, o.size.width, o.size.height, o.fps, o.colour ? "colour" : "grey", o.objects,
+            o.objects == 1 ? "" : "s", 100.0 * coverage_sum / o.frames, o.out.c_str(),
+            o.truth.c_str());
     } catch (const std::exception& e) {
         die(e.what());
     }

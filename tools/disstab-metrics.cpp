@@ -31,26 +31,27 @@ namespace {
 namespace m = disstab::metrics;
 
 void usage(std::FILE* to) {
-    std::fprintf(to,
-                 "usage: disstab-metrics --output OUT [options]\n"
-                 "  --output FILE        the stabilized video (required)\n"
-                 "  --input FILE         the unstabilized video: cropping, distortion, itf_gain\n"
-                 "  --truth FILE         ground truth CSV of disstab-make-sample\n"
-                 "  --motion FILE        motion CSV of disstab-demo (dx, dy, dtheta, correction-*)\n"
-                 "  --clean FILE         unshaken render of the scene at the intended poses\n"
-                 "  --csv FILE           write per-frame values here\n"
-                 "  --max-frames N       analyse at most N frames                 [all]\n"
-                 "  --work-width N       feature detection width, px             [640]\n"
-                 "  --detector NAME      sift or orb                              [sift]\n"
-                 "  --max-features N     keypoints per frame (0: all, sift only)  [1000]\n"
-                 "  --itf-crop F         share of width and height used by ITF    [0.8]\n"
-                 "  --jitter-radius N    moving-average half window, frames       [15]\n"
-                 "  --side-by-side       OUT is disstab-demo's comparison video: the right half\n"
-                 "                       is the output, the left half the input (unless --input)\n"
-                 "  --quiet              no progress on stderr\n"
-                 "Prints one JSON object on stdout (null for metrics that cannot be computed).\n"
-                 "Exit status: 0 success, 2 bad arguments or unreadable input, 1 other errors.\n"
-                 "Definitions: docs/metrics.md.\n");
+    std::fprintf(
+        to,
+        "usage: disstab-metrics --output OUT [options]\n"
+        "  --output FILE        the stabilized video (required)\n"
+        "  --input FILE         the unstabilized video: cropping, distortion, itf_gain\n"
+        "  --truth FILE         ground truth CSV of disstab-make-sample\n"
+        "  --motion FILE        motion CSV of disstab-demo (dx, dy, dtheta, correction-*)\n"
+        "  --clean FILE         unshaken render of the scene at the intended poses\n"
+        "  --csv FILE           write per-frame values here\n"
+        "  --max-frames N       analyse at most N frames                 [all]\n"
+        "  --work-width N       feature detection width, px             [640]\n"
+        "  --detector NAME      sift or orb                              [sift]\n"
+        "  --max-features N     keypoints per frame (0: all, sift only)  [1000]\n"
+        "  --itf-crop F         share of width and height used by ITF    [0.8]\n"
+        "  --jitter-radius N    moving-average half window, frames       [15]\n"
+        "  --side-by-side       OUT is disstab-demo's comparison video: the right half\n"
+        "                       is the output, the left half the input (unless --input)\n"
+        "  --quiet              no progress on stderr\n"
+        "Prints one JSON object on stdout (null for metrics that cannot be computed).\n"
+        "Exit status: 0 success, 2 bad arguments or unreadable input, 1 other errors.\n"
+        "Definitions: docs/metrics.md.\n");
 }
 
 [[noreturn]] void die(const std::string& text, int status = 2) {
@@ -187,7 +188,8 @@ int main(int argc, char** argv) {
     info.truth = cli.job.truth;
     info.motion = cli.job.motion;
     info.side_by_side = cli.job.side_by_side;
-    info.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    info.elapsed_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fputs(m::to_json(report, info).c_str(), stdout);
     return std::fflush(stdout) == 0 ? 0 : 1;
 }

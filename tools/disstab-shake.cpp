@@ -49,8 +49,12 @@ using disstab::RigidTransform;
 using Preset = synth::ShakePreset;
 using synth::ObjectLayout;
 using synth::SceneLook;
-const std::vector<Preset>& presets() { return synth::shake_presets(); }
-const Preset* find_preset(const std::string& name) { return synth::find_shake_preset(name); }
+const std::vector<Preset>& presets() {
+    return synth::shake_presets();
+}
+const Preset* find_preset(const std::string& name) {
+    return synth::find_shake_preset(name);
+}
 
 void usage(std::FILE* to) {
     std::fprintf(
@@ -120,14 +124,13 @@ void usage(std::FILE* to) {
                          l.layout == ObjectLayout::Large ? "large" : "standard",
                          s.whip_start_frame >= 0 ? "; whip pan" : "");
     }
-    std::fprintf(
-        to,
-        "truth.csv columns: frame,pose_x,pose_y,pose_theta_deg,intended_x,intended_y,\n"
-        "intended_theta_deg,motion_dx,motion_dy,motion_dtheta_deg: the camera pose (a\n"
-        "scene point p appears at pose(p) about the frame centre), the intended pose,\n"
-        "and the image motion from the previous frame (zero for frame 0); px, degrees.\n"
-        "The source is cropped with a margin so that no frame shows a border; the\n"
-        "margin is printed and written to --meta.\n");
+    std::fprintf(to,
+                 "truth.csv columns: frame,pose_x,pose_y,pose_theta_deg,intended_x,intended_y,\n"
+                 "intended_theta_deg,motion_dx,motion_dy,motion_dtheta_deg: the camera pose (a\n"
+                 "scene point p appears at pose(p) about the frame centre), the intended pose,\n"
+                 "and the image motion from the previous frame (zero for frame 0); px, degrees.\n"
+                 "The source is cropped with a margin so that no frame shows a border; the\n"
+                 "margin is printed and written to --meta.\n");
 }
 
 // ---------------------------------------------------------------- options
@@ -151,8 +154,7 @@ struct Options {
     int quality = 95;
     bool scale = true;
     // overrides
-    std::optional<double> jitter_px, jitter_deg, correlation, vib_hz, vib_deg, sway_px,
-        sway_period;
+    std::optional<double> jitter_px, jitter_deg, correlation, vib_hz, vib_deg, sway_px, sway_period;
     std::optional<cv::Point2d> vib_px, pan_px;
     std::optional<int> pan_start;
     std::optional<double> contrast, noise, shutter;
@@ -225,7 +227,8 @@ Options parse(int argc, char** argv) {
             const std::string v = next();
             int w = 0, h = 0;
             char x = 0, extra = 0;
-            if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
+            if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 ||
+                (x != 'x' && x != 'X'))
                 die("--size: expected WxH, got '" + v + "'");
             o.size = cv::Size(w, h);
         } else if (a == "--fps") {
@@ -238,8 +241,10 @@ Options parse(int argc, char** argv) {
             o.colour = false;
         } else if (a == "--zoom") {
             const std::string v = next();
-            if (v == "auto") o.zoom_pct.reset();
-            else o.zoom_pct = to_double(a, v);
+            if (v == "auto")
+                o.zoom_pct.reset();
+            else
+                o.zoom_pct = to_double(a, v);
         } else if (a == "--allow-borders") {
             o.allow_borders = true;
         } else if (a == "--quality") {
@@ -280,15 +285,15 @@ Options parse(int argc, char** argv) {
     if (o.synthetic == !o.input.empty()) die("give exactly one of --synthetic and --input FILE");
     if (!find_preset(o.profile)) die("unknown --profile '" + o.profile + "' (see --help)");
     if (o.frames && *o.frames < 1) die("--frames must be at least 1");
-    if (o.size && (o.size->width < 64 || o.size->height < 48 || o.size->width % 2 ||
-                   o.size->height % 2))
+    if (o.size &&
+        (o.size->width < 64 || o.size->height < 48 || o.size->width % 2 || o.size->height % 2))
         die("--size must be even and at least 64x48");
     if (o.fps && !(*o.fps > 0.0)) die("--fps must be positive");
     if (o.objects && (*o.objects < 0 || *o.objects > 3)) die("--objects must be 0..3");
     if (o.quality < 1 || o.quality > 100) die("--quality must be 1..100");
     if (o.zoom_pct && !(*o.zoom_pct >= 0.0 && *o.zoom_pct <= 400.0)) die("--zoom must be 0..400");
-    for (const auto* v : {&o.jitter_px, &o.jitter_deg, &o.correlation, &o.vib_hz, &o.vib_deg,
-                          &o.sway_px})
+    for (const auto* v :
+         {&o.jitter_px, &o.jitter_deg, &o.correlation, &o.vib_hz, &o.vib_deg, &o.sway_px})
         if (*v && **v < 0) die("shake amplitudes, frequencies and times must not be negative");
     if (o.sway_period && !(*o.sway_period > 0)) die("--sway-period must be positive");
     if (o.contrast && !(*o.contrast >= 0 && *o.contrast <= 1)) die("--contrast must be 0..1");
@@ -321,8 +326,8 @@ public:
             rational(fps, num, den);
             // 4:2:0 with centred chroma (what cv::cvtColor's I420 produces),
             // limited range BT.601.
-            y4m_ << "YUV4MPEG2 W" << size.width << " H" << size.height << " F" << num << ":"
-                 << den << " Ip A1:1 C420jpeg XYSCSS=420JPEG XCOLORRANGE=LIMITED\n";
+            y4m_ << "YUV4MPEG2 W" << size.width << " H" << size.height << " F" << num << ":" << den
+                 << " Ip A1:1 C420jpeg XYSCSS=420JPEG XCOLORRANGE=LIMITED\n";
         } else {
             const std::vector<int> params{cv::VIDEOWRITER_PROP_IS_COLOR, colour ? 1 : 0};
             writer_.open(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
@@ -408,7 +413,8 @@ std::vector<SceneObject> make_objects(int count, cv::Size size, int frames, std:
         o.sway_period = cv::Point2d(30.0, 23.0);
         const cv::Size ts(int(std::ceil(o.rect.width)), int(std::ceil(o.rect.height)));
         const std::uint64_t tseed = seed * 1000 + 11;
-        o.texture = colour ? synth::textured_colour_image(ts, tseed) : synth::textured_image(ts, tseed);
+        o.texture =
+            colour ? synth::textured_colour_image(ts, tseed) : synth::textured_image(ts, tseed);
         return {o};
     }
     struct Layout {
@@ -416,9 +422,9 @@ std::vector<SceneObject> make_objects(int count, cv::Size size, int frames, std:
     };
     // Fractions of the frame; velocities cross most of it over the clip.
     const Layout layouts[3] = {
-        {0.04, 0.50, 0.36, 0.36, 0.55, -0.12},   // large, left to right (~13%)
-        {0.78, 0.08, 0.17, 0.20, -0.60, 0.25},   // medium, right to left (~3%)
-        {0.42, 0.02, 0.13, 0.24, 0.08, 0.45},    // tall, top to bottom (~3%)
+        {0.04, 0.50, 0.36, 0.36, 0.55, -0.12},  // large, left to right (~13%)
+        {0.78, 0.08, 0.17, 0.20, -0.60, 0.25},  // medium, right to left (~3%)
+        {0.42, 0.02, 0.13, 0.24, 0.08, 0.45},   // tall, top to bottom (~3%)
     };
     std::vector<SceneObject> objects;
     for (int i = 0; i < count; ++i) {
@@ -429,7 +435,8 @@ std::vector<SceneObject> make_objects(int count, cv::Size size, int frames, std:
         const cv::Size ts(std::max(2, int(std::ceil(o.rect.width))),
                           std::max(2, int(std::ceil(o.rect.height))));
         const std::uint64_t tseed = seed * 1000 + 11 + 12 * i;
-        o.texture = colour ? synth::textured_colour_image(ts, tseed) : synth::textured_image(ts, tseed);
+        o.texture =
+            colour ? synth::textured_colour_image(ts, tseed) : synth::textured_image(ts, tseed);
         objects.push_back(o);
     }
     return objects;
@@ -444,7 +451,9 @@ std::vector<SceneObject> make_objects(int count, cv::Size size, int frames, std:
 class Renderer {
 public:
     Renderer(cv::Size size, cv::Point2d centre, std::vector<SceneObject> objects)
-        : size_(size), fc_(disstab::frame_centre(size)), centre_(centre),
+        : size_(size),
+          fc_(disstab::frame_centre(size)),
+          centre_(centre),
           objects_(std::move(objects)) {}
 
     // Render `plane` through pose `pose` for frame n whose intended pose is
@@ -474,7 +483,9 @@ public:
             a(1, 2) += tm(1, 0) * x0 + tm(1, 1) * y0;
             // Only the part of the frame the object covers.
             const std::vector<cv::Point2f> corners = {
-                {0.f, 0.f}, {float(o.texture.cols), 0.f}, {0.f, float(o.texture.rows)},
+                {0.f, 0.f},
+                {float(o.texture.cols), 0.f},
+                {0.f, float(o.texture.rows)},
                 {float(o.texture.cols), float(o.texture.rows)}};
             std::vector<cv::Point2f> mapped;
             cv::transform(corners, mapped, cv::Mat(a));
@@ -597,7 +608,8 @@ int main(int argc, char** argv) {
         const bool video = cap.isOpened();
         cv::Size size = o.size.value_or(cv::Size(640, 480));
         if (!o.size && !o.synthetic)
-            size = cv::Size(std::max(64, source_size.width & ~1), std::max(48, source_size.height & ~1));
+            size = cv::Size(std::max(64, source_size.width & ~1),
+                            std::max(48, source_size.height & ~1));
         const Preset& preset = *find_preset(o.profile);
         SceneLook look = preset.look;
         if (o.contrast) look.contrast = *o.contrast;
@@ -624,9 +636,11 @@ int main(int argc, char** argv) {
         profile.fps = fps;
         profile.seed = synth::profile_seed(o.seed);
         if (profile.vibration_hz >= fps / 2 &&
-            (profile.vibration_px.x != 0 || profile.vibration_px.y != 0 || profile.vibration_deg != 0))
-            std::fprintf(stderr, "disstab-shake: warning: vibration at %g Hz is at or above the "
-                                 "Nyquist frequency of %g fps (it aliases)\n",
+            (profile.vibration_px.x != 0 || profile.vibration_px.y != 0 ||
+             profile.vibration_deg != 0))
+            std::fprintf(stderr,
+                         "disstab-shake: warning: vibration at %g Hz is at or above the "
+                         "Nyquist frequency of %g fps (it aliases)\n",
                          profile.vibration_hz, fps);
         const int n_objects = o.objects.value_or(preset.objects);
 
@@ -678,8 +692,8 @@ int main(int argc, char** argv) {
                                  (plane_size.height - size.height) / 2.0);
         // Least distance, over the clip, between what a frame shows and the
         // plane's edge (negative: the edge shows, repeated).
-        const double spare = std::min((plane_size.width - 1) / 2.0 - half.x,
-                                      (plane_size.height - 1) / 2.0 - half.y);
+        const double spare =
+            std::min((plane_size.width - 1) / 2.0 - half.x, (plane_size.height - 1) / 2.0 - half.y);
 
         auto prepare = [&](const cv::Mat& src) {
             cv::Mat m = to_output_format(src, o.colour), r;
@@ -690,8 +704,8 @@ int main(int argc, char** argv) {
         };
         if (!o.synthetic && !video) plane = prepare(still);
 
-        const Renderer renderer(size, centre,
-                                make_objects(n_objects, size, frames, o.seed, o.colour, look.layout));
+        const Renderer renderer(
+            size, centre, make_objects(n_objects, size, frames, o.seed, o.colour, look.layout));
         // What the camera records for frame n: the scene at its pose, or,
         // with a shutter, the mean over the poses during the exposure (the
         // path interpolated linearly between frames, centred on frame n);
@@ -714,8 +728,10 @@ int main(int argc, char** argv) {
                     const double t = n + look.shutter * (double(s) / (k - 1) - 0.5);
                     renderer.render(plane, pose_at(poses, t), pose_at(intended, t), n)
                         .convertTo(f32, CV_32F);
-                    if (acc.empty()) acc = f32.clone();
-                    else acc += f32;
+                    if (acc.empty())
+                        acc = f32.clone();
+                    else
+                        acc += f32;
                 }
                 acc.convertTo(frame, plane.depth() == CV_8U ? CV_8U : plane.depth(), 1.0 / k);
             } else {
@@ -735,7 +751,8 @@ int main(int argc, char** argv) {
 
         VideoOut out(o.out, size, fps, o.colour, o.quality);
         std::unique_ptr<VideoOut> clean;
-        if (!o.clean.empty()) clean = std::make_unique<VideoOut>(o.clean, size, fps, o.colour, o.quality);
+        if (!o.clean.empty())
+            clean = std::make_unique<VideoOut>(o.clean, size, fps, o.colour, o.quality);
         std::ofstream truth(o.truth);
         if (!truth) die("cannot open '" + o.truth + "' for writing");
         truth << "frame,pose_x,pose_y,pose_theta_deg,intended_x,intended_y,intended_theta_deg,"
@@ -778,15 +795,18 @@ int main(int argc, char** argv) {
         std::printf("disstab-shake: %d frames %dx%d @ %g fps, profile %s, %d object%s, source %s\n",
                     written, size.width, size.height, fps, o.profile.c_str(), n_objects,
                     n_objects == 1 ? "" : "s", o.synthetic ? "synthetic" : o.input.c_str());
-        std::printf("  shake RMS (pose vs intended): x %.2f px, y %.2f px, %.3f deg\n", rms_x, rms_y,
-                    rms_deg);
+        std::printf("  shake RMS (pose vs intended): x %.2f px, y %.2f px, %.3f deg\n", rms_x,
+                    rms_y, rms_deg);
         char zoom_text[64];
-        if (o.synthetic) std::snprintf(zoom_text, sizeof zoom_text, "synthetic scene, no zoom");
-        else std::snprintf(zoom_text, sizeof zoom_text, "zoom %.1f%% over a cover fit", zoom_pct);
-        std::printf("  margin: %s, scene %dx%d for a %dx%d frame (%.0f,%.0f px each side, "
-                    "least spare %.1f px)%s\n",
-                    zoom_text, plane_size.width, plane_size.height, size.width, size.height,
-                    margin.x, margin.y, spare, spare < 0 ? " - BORDERS REPEAT" : "");
+        if (o.synthetic)
+            std::snprintf(zoom_text, sizeof zoom_text, "synthetic scene, no zoom");
+        else
+            std::snprintf(zoom_text, sizeof zoom_text, "zoom %.1f%% over a cover fit", zoom_pct);
+        std::printf(
+            "  margin: %s, scene %dx%d for a %dx%d frame (%.0f,%.0f px each side, "
+            "least spare %.1f px)%s\n",
+            zoom_text, plane_size.width, plane_size.height, size.width, size.height, margin.x,
+            margin.y, spare, spare < 0 ? " - BORDERS REPEAT" : "");
         std::printf("  -> %s, truth %s%s%s%s%s\n", o.out.c_str(), o.truth.c_str(),
                     clean ? ", clean " : "", clean ? o.clean.c_str() : "",
                     o.meta.empty() ? "" : ", meta ", o.meta.c_str());
@@ -803,24 +823,25 @@ int main(int argc, char** argv) {
                 "  \"jitter_px\": %.6g,\n  \"jitter_deg\": %.6g,\n  \"correlation_frames\": %.6g,\n"
                 "  \"vibration_hz\": %.6g,\n  \"vibration_px\": [%.6g, %.6g],\n"
                 "  \"vibration_deg\": %.6g,\n  \"pan_px_per_frame\": [%.6g, %.6g],\n"
-                "  \"pan_start_frame\": %d,\n  \"sway_px\": %.6g,\n  \"sway_period_frames\": %.6g,\n"
+                "  \"pan_start_frame\": %d,\n  \"sway_px\": %.6g,\n  \"sway_period_frames\": "
+                "%.6g,\n"
                 "  \"shake_rms_px\": [%.6g, %.6g],\n  \"shake_rms_deg\": %.6g,\n"
                 "  \"contrast\": %.6g,\n  \"noise_grey\": %.6g,\n  \"shutter\": %.6g,\n"
                 "  \"whip_start_frame\": %d,\n  \"whip_px_per_frame\": [%.6g, %.6g],\n"
                 "  \"zoom_percent\": %.4g,\n  \"scene_size\": [%d, %d],\n"
                 "  \"margin_px\": [%.1f, %.1f],\n  \"least_spare_px\": %.2f,\n"
                 "  \"out\": \"%s\",\n  \"truth\": \"%s\",\n  \"clean\": \"%s\"\n}\n",
-                o.profile.c_str(), o.synthetic ? "synthetic" : json_escape(o.input).c_str(), written,
-                size.width, size.height, fps, static_cast<unsigned long long>(o.seed), n_objects,
-                o.colour ? "true" : "false", profile.jitter_px, profile.jitter_deg,
+                o.profile.c_str(), o.synthetic ? "synthetic" : json_escape(o.input).c_str(),
+                written, size.width, size.height, fps, static_cast<unsigned long long>(o.seed),
+                n_objects, o.colour ? "true" : "false", profile.jitter_px, profile.jitter_deg,
                 profile.correlation_frames, profile.vibration_hz, profile.vibration_px.x,
                 profile.vibration_px.y, profile.vibration_deg, profile.pan_px_per_frame.x,
                 profile.pan_px_per_frame.y, profile.pan_start_frame, profile.sway_px,
                 profile.sway_period_frames, rms_x, rms_y, rms_deg, look.contrast, look.noise_grey,
                 look.shutter, profile.whip_start_frame, profile.whip_px_per_frame.x,
-                profile.whip_px_per_frame.y, zoom_pct, plane_size.width,
-                plane_size.height, margin.x, margin.y, spare, json_escape(o.out).c_str(),
-                json_escape(o.truth).c_str(), json_escape(o.clean).c_str());
+                profile.whip_px_per_frame.y, zoom_pct, plane_size.width, plane_size.height,
+                margin.x, margin.y, spare, json_escape(o.out).c_str(), json_escape(o.truth).c_str(),
+                json_escape(o.clean).c_str());
             meta << buf;
             meta.close();
             if (!meta) die("error writing '" + o.meta + "'");

@@ -42,11 +42,10 @@
 
 #define TOOL "disstab-stabilize"
 
-typedef enum
-{
-  PASS_ANALYSE,                 /* pass 1: write the transform file */
-  PASS_APPLY,                   /* pass 2: read it, resmooth, encode */
-  PASS_LIVE,                    /* --live: estimate and encode in one pass */
+typedef enum {
+  PASS_ANALYSE, /* pass 1: write the transform file */
+  PASS_APPLY,   /* pass 2: read it, resmooth, encode */
+  PASS_LIVE,    /* --live: estimate and encode in one pass */
 } PassKind;
 
 typedef struct
@@ -55,31 +54,31 @@ typedef struct
   const gchar *output;
   const gchar *method;
   const gchar *props;
-  const gchar *codec;           /* "h264" or "h265" */
-  const gchar *preset;          /* the encoder's speed-preset */
-  const gchar *transform_keep;  /* --transform-file: keep pass 1's file here */
-  gdouble crop_percent;         /* < 0: not given */
-  gint lookahead;               /* < 0: not given */
-  gint quality;                 /* < 0: the codec's default CRF */
+  const gchar *codec;          /* "h264" or "h265" */
+  const gchar *preset;         /* the encoder's speed-preset */
+  const gchar *transform_keep; /* --transform-file: keep pass 1's file here */
+  gdouble crop_percent;        /* < 0: not given */
+  gint lookahead;              /* < 0: not given */
+  gint quality;                /* < 0: the codec's default CRF */
   gboolean live, preview, quiet;
-  gint progress;                /* -1: no, 0: on a TTY, 1: yes */
-  gchar **prop_names, **prop_values;    /* --props, parsed */
+  gint progress;                     /* -1: no, 0: on a TTY, 1: yes */
+  gchar **prop_names, **prop_values; /* --props, parsed */
 } Options;
 
 typedef struct
 {
   const Options *opt;
   PassKind kind;
-  const gchar *transform;       /* the transform file of the two passes */
-  const gchar *label;           /* "pass 1/2 analyse" ... */
+  const gchar *transform; /* the transform file of the two passes */
+  const gchar *label;     /* "pass 1/2 analyse" ... */
   GMainLoop *loop;
   GstElement *pipeline;
-  GstElement *mux;              /* NULL in pass 1 */
-  GstElement *video_bin;        /* videoconvert ! ... (ghost sink pad) */
-  GstPad *video_pad;            /* parsebin's pad of the stabilized stream */
+  GstElement *mux;       /* NULL in pass 1 */
+  GstElement *video_bin; /* videoconvert ! ... (ghost sink pad) */
+  GstPad *video_pad;     /* parsebin's pad of the stabilized stream */
   gboolean have_video;
   gboolean failed;
-  gboolean finished;            /* EOS reached the sink */
+  gboolean finished; /* EOS reached the sink */
   gint64 start_us;
   /* Written by the streaming thread (a probe on disstab's source pad). */
   gint frames;
@@ -91,7 +90,7 @@ typedef struct
 } Pass;
 
 static void
-usage (FILE * to)
+usage (FILE *to)
 {
   fprintf (to,
       "usage: " TOOL " [options] IN OUT\n"
@@ -108,7 +107,8 @@ usage (FILE * to)
       "                      crop-budget; default: the element's)\n"
       "  --lookahead N       frames the smoother sees ahead (--live; in two\n"
       "                      passes, the second pass's window)\n"
-      "  --props \"P=V ...\"   any disstab property (gst-inspect-1.0 disstab);\n"
+      "  --props \"P=V ...\"   any disstab property (gst-inspect-1.0 "
+      "disstab);\n"
       "                      given last, they override the options above\n"
       "  --preview           OUT is a side by side: input left, stabilized\n"
       "                      right, labelled\n"
@@ -117,7 +117,8 @@ usage (FILE * to)
       "                      for h264, 25 for h265)\n"
       "  --speed-preset NAME the encoder's speed preset (default: medium)\n"
       "  --transform-file F  keep the first pass's transform file as F\n"
-      "  --progress          print progress even when stderr is not a terminal\n"
+      "  --progress          print progress even when stderr is not a "
+      "terminal\n"
       "                      (plain lines; on a terminal: a bar with an ETA)\n"
       "  --no-progress       no progress\n"
       "  -q, --quiet         print nothing but errors\n"
@@ -125,7 +126,7 @@ usage (FILE * to)
 }
 
 static gboolean
-ends_with_ci (const gchar * s, const gchar * suffix)
+ends_with_ci (const gchar *s, const gchar *suffix)
 {
   gsize ls = strlen (s), lx = strlen (suffix);
   return ls >= lx && g_ascii_strcasecmp (s + ls - lx, suffix) == 0;
@@ -133,7 +134,7 @@ ends_with_ci (const gchar * s, const gchar * suffix)
 
 /* The muxer for OUT's extension; NULL when there is none we know. */
 static const gchar *
-muxer_for (const gchar * path)
+muxer_for (const gchar *path)
 {
   if (ends_with_ci (path, ".mp4") || ends_with_ci (path, ".m4v"))
     return "mp4mux";
@@ -147,7 +148,7 @@ muxer_for (const gchar * path)
 /* --props "name=value name='a value'": split as a shell would, and check
  * every name and value against disstab's properties before anything runs. */
 static gboolean
-parse_props (Options * opt, GstElement * probe)
+parse_props (Options *opt, GstElement *probe)
 {
   gchar **argv = NULL;
   GError *error = NULL;
@@ -178,14 +179,17 @@ parse_props (Options * opt, GstElement * probe)
         opt->prop_names[i]);
     if (pspec == NULL || !(pspec->flags & G_PARAM_WRITABLE)) {
       g_printerr (TOOL ": --props: disstab has no property '%s' "
-          "(gst-inspect-1.0 disstab lists them)\n", opt->prop_names[i]);
+                       "(gst-inspect-1.0 disstab lists them)\n",
+          opt->prop_names[i]);
       g_strfreev (argv);
       return FALSE;
     }
     g_value_init (&value, pspec->value_type);
-    if (!gst_value_deserialize_with_pspec (&value, opt->prop_values[i], pspec)) {
+    if (!gst_value_deserialize_with_pspec (&value, opt->prop_values[i],
+            pspec)) {
       g_printerr (TOOL ": --props: '%s' is not a valid value of disstab's "
-          "%s", opt->prop_values[i], opt->prop_names[i]);
+                       "%s",
+          opt->prop_values[i], opt->prop_names[i]);
       if (G_IS_PARAM_SPEC_ENUM (pspec)) {
         GEnumClass *klass = G_PARAM_SPEC_ENUM (pspec)->enum_class;
         g_printerr (" (one of:");
@@ -205,26 +209,26 @@ parse_props (Options * opt, GstElement * probe)
 }
 
 static gboolean
-has_property (GstElement * element, const gchar * name)
+has_property (GstElement *element, const gchar *name)
 {
-  return g_object_class_find_property (G_OBJECT_GET_CLASS (element),
-      name) != NULL;
+  return g_object_class_find_property (G_OBJECT_GET_CLASS (element), name) !=
+         NULL;
 }
 
 static gboolean
-enum_has_nick (GstElement * element, const gchar * property, const gchar * nick)
+enum_has_nick (GstElement *element, const gchar *property, const gchar *nick)
 {
-  GParamSpec *pspec = g_object_class_find_property (G_OBJECT_GET_CLASS
-      (element), property);
+  GParamSpec *pspec =
+      g_object_class_find_property (G_OBJECT_GET_CLASS (element), property);
   return pspec && G_IS_PARAM_SPEC_ENUM (pspec) &&
-      g_enum_get_value_by_nick (G_PARAM_SPEC_ENUM (pspec)->enum_class,
-      nick) != NULL;
+         g_enum_get_value_by_nick (G_PARAM_SPEC_ENUM (pspec)->enum_class,
+             nick) != NULL;
 }
 
 /* The element of one pass: the tool's defaults, the options, --props, then
  * what the pass itself needs (which nothing overrides). */
 static void
-configure_disstab (GstElement * stab, const Pass * pass)
+configure_disstab (GstElement *stab, const Pass *pass)
 {
   const Options *opt = pass->opt;
 
@@ -274,7 +278,7 @@ configure_disstab (GstElement * stab, const Pass * pass)
 static gchar *
 format_duration (gdouble seconds)
 {
-  gint s = (gint) (seconds + 0.5);
+  gint s = (gint)(seconds + 0.5);
   if (s >= 3600)
     return g_strdup_printf ("%d:%02d:%02d", s / 3600, s / 60 % 60, s % 60);
   return g_strdup_printf ("%d:%02d", s / 60, s % 60);
@@ -293,15 +297,16 @@ on_progress_tick (gpointer user_data)
   gchar *eta = NULL, *at = NULL, *total = NULL;
 
   if (frames > 0)
-    pos = (pass->last_pts - pass->first_pts) / (gdouble) GST_SECOND;
+    pos = (pass->last_pts - pass->first_pts) / (gdouble)GST_SECOND;
   /* Answered upstream, by the demuxer. */
-  if (pass->video_pad == NULL || !gst_pad_query_duration (pass->video_pad,
-          GST_FORMAT_TIME, &duration))
+  if (pass->video_pad == NULL ||
+      !gst_pad_query_duration (pass->video_pad, GST_FORMAT_TIME, &duration))
     duration = -1;
   if (duration > 0) {
-    fraction = pass->finished ? 1.0 :
-        CLAMP (pos / (duration / (gdouble) GST_SECOND), 0.0, 1.0);
-    total = format_duration (duration / (gdouble) GST_SECOND);
+    fraction = pass->finished
+                   ? 1.0
+                   : CLAMP (pos / (duration / (gdouble)GST_SECOND), 0.0, 1.0);
+    total = format_duration (duration / (gdouble)GST_SECOND);
     if (fraction > 0.005)
       eta = format_duration (elapsed * (1.0 - fraction) / fraction);
   }
@@ -309,7 +314,7 @@ on_progress_tick (gpointer user_data)
 
   if (pass->tty) {
     gchar bar[31];
-    gint filled = fraction >= 0 ? (gint) (fraction * 30) : 0;
+    gint filled = fraction >= 0 ? (gint)(fraction * 30) : 0;
     for (gint i = 0; i < 30; i++)
       bar[i] = i < filled ? '#' : (fraction >= 0 ? '-' : ' ');
     bar[30] = '\0';
@@ -317,14 +322,17 @@ on_progress_tick (gpointer user_data)
       g_printerr ("\r%s [%s] %3.0f%% %s/%s %5.1f fps ETA %s   ", pass->label,
           bar, 100 * fraction, at, total, fps, eta ? eta : "?");
     else
-      g_printerr ("\r%s %s, %d frames, %5.1f fps   ", pass->label, at,
-          frames, fps);
+      g_printerr ("\r%s %s, %d frames, %5.1f fps   ", pass->label, at, frames,
+          fps);
   } else {
-    gint decile = fraction >= 0 ? (gint) (fraction * 10) : -1;
-    if (decile > pass->last_decile || now - pass->last_line_us > 10 * G_USEC_PER_SEC) {
+    gint decile = fraction >= 0 ? (gint)(fraction * 10) : -1;
+    if (decile > pass->last_decile ||
+        now - pass->last_line_us > 10 * G_USEC_PER_SEC) {
       if (fraction >= 0)
-        g_printerr (TOOL ": %s: %.0f%% (%s of %s), %d frames, %.1f fps, ETA %s\n",
-            pass->label, 100 * fraction, at, total, frames, fps, eta ? eta : "?");
+        g_printerr (TOOL
+            ": %s: %.0f%% (%s of %s), %d frames, %.1f fps, ETA %s\n",
+            pass->label, 100 * fraction, at, total, frames, fps,
+            eta ? eta : "?");
       else
         g_printerr (TOOL ": %s: %s, %d frames, %.1f fps\n", pass->label, at,
             frames, fps);
@@ -339,17 +347,18 @@ on_progress_tick (gpointer user_data)
 }
 
 static GstPadProbeReturn
-on_stabilized_buffer (GstPad * pad, GstPadProbeInfo * info, gpointer user_data)
+on_stabilized_buffer (GstPad *pad, GstPadProbeInfo *info, gpointer user_data)
 {
   Pass *pass = user_data;
   GstBuffer *buf = GST_PAD_PROBE_INFO_BUFFER (info);
 
-  (void) pad;
+  (void)pad;
   if (GST_BUFFER_PTS_IS_VALID (buf)) {
     if (g_atomic_int_get (&pass->frames) == 0)
       pass->first_pts = GST_BUFFER_PTS (buf);
     /* Up to the end of this frame: 100% at the last one. */
-    pass->last_pts = GST_BUFFER_PTS (buf) +
+    pass->last_pts =
+        GST_BUFFER_PTS (buf) +
         (GST_BUFFER_DURATION_IS_VALID (buf) ? GST_BUFFER_DURATION (buf) : 0);
   }
   g_atomic_int_inc (&pass->frames);
@@ -357,14 +366,14 @@ on_stabilized_buffer (GstPad * pad, GstPadProbeInfo * info, gpointer user_data)
 }
 
 static void
-fail (Pass * pass)
+fail (Pass *pass)
 {
   pass->failed = TRUE;
   g_main_loop_quit (pass->loop);
 }
 
 static GstElement *
-make (const gchar * factory)
+make (const gchar *factory)
 {
   GstElement *e = gst_element_factory_make (factory, NULL);
   if (e == NULL)
@@ -373,7 +382,7 @@ make (const gchar * factory)
 }
 
 static void
-ghost (GstElement * bin, const gchar * element, const gchar * pad_name)
+ghost (GstElement *bin, const gchar *element, const gchar *pad_name)
 {
   GstElement *e = gst_bin_get_by_name (GST_BIN (bin), element);
   GstPad *pad = gst_element_get_static_pad (e, pad_name);
@@ -385,7 +394,7 @@ ghost (GstElement * bin, const gchar * element, const gchar * pad_name)
 /* The video branch after the decoder, as a bin with a ghost sink pad (and a
  * ghost source pad when it ends in the encoder). */
 static GstElement *
-make_video_bin (Pass * pass, const GstVideoInfo * vinfo)
+make_video_bin (Pass *pass, const GstVideoInfo *vinfo)
 {
   const Options *opt = pass->opt;
   /* disstab refuses interlaced caps (it would warp two fields as one
@@ -394,11 +403,12 @@ make_video_bin (Pass * pass, const GstVideoInfo * vinfo)
    * through it untouched, in any format. One frame out per frame in
    * (fields=top), like ffmpeg's yadif by default: the frame count and
    * rate stay those of IN. */
-  GString *d = g_string_new ("deinterlace name=in fields=top ! videoconvert ! ");
+  GString *d =
+      g_string_new ("deinterlace name=in fields=top ! videoconvert ! ");
   gboolean deep = GST_VIDEO_INFO_COMP_DEPTH (vinfo, 0) > 8;
   gboolean labels = gst_element_factory_find ("textoverlay") != NULL;
   const gchar *overlay = "textoverlay valignment=top halignment=left "
-      "shaded-background=true font-desc=\"Sans 14\"";
+                         "shaded-background=true font-desc=\"Sans 14\"";
   GError *error = NULL;
   GstElement *bin, *stab;
   GstPad *src;
@@ -408,11 +418,13 @@ make_video_bin (Pass * pass, const GstVideoInfo * vinfo)
   } else {
     if (opt->preview) {
       if (!labels && !opt->quiet)
-        g_printerr (TOOL ": warning: textoverlay not found (Debian: "
-            "gstreamer1.0-x), the preview's halves get no labels\n");
+        g_printerr (
+            TOOL ": warning: textoverlay not found (Debian: "
+                 "gstreamer1.0-x), the preview's halves get no labels\n");
       /* The input half waits for the stabilized one (disstab's look-ahead):
        * unbounded, it holds at most what disstab holds. */
-      g_string_append_printf (d, "video/x-raw,format=I420 ! tee name=t "
+      g_string_append_printf (d,
+          "video/x-raw,format=I420 ! tee name=t "
           "t. ! queue max-size-buffers=0 max-size-bytes=0 max-size-time=0 ! "
           "%s%s%s mix.sink_0 "
           "t. ! queue ! disstab name=stab ! %s%s%s mix.sink_1 "
@@ -427,21 +439,24 @@ make_video_bin (Pass * pass, const GstVideoInfo * vinfo)
     g_string_append_printf (d, "video/x-raw,format=%s ! ",
         deep ? "I420_10LE" : "I420");
     if (g_strcmp0 (opt->codec, "h265") == 0)
-      g_string_append_printf (d, "x265enc speed-preset=%s "
-          "option-string=\"crf=%d\" ! h265parse name=out", opt->preset,
-          opt->quality >= 0 ? opt->quality : 25);
+      g_string_append_printf (d,
+          "x265enc speed-preset=%s "
+          "option-string=\"crf=%d\" ! h265parse name=out",
+          opt->preset, opt->quality >= 0 ? opt->quality : 25);
     else
-      g_string_append_printf (d, "x264enc speed-preset=%s pass=qual "
-          "quantizer=%d ! h264parse name=out", opt->preset,
-          opt->quality >= 0 ? opt->quality : 20);
+      g_string_append_printf (d,
+          "x264enc speed-preset=%s pass=qual "
+          "quantizer=%d ! h264parse name=out",
+          opt->preset, opt->quality >= 0 ? opt->quality : 20);
   }
 
   /* Ghost pads by hand: textoverlay's text_sink is unlinked too. */
   bin = gst_parse_bin_from_description_full (d->str, FALSE, NULL,
       GST_PARSE_FLAG_FATAL_ERRORS, &error);
   if (bin == NULL) {
-    g_printerr (TOOL ": cannot build the video branch: %s\n"
-        TOOL ": it was: %s\n", error->message, d->str);
+    g_printerr (TOOL ": cannot build the video branch: %s\n" TOOL
+                     ": it was: %s\n",
+        error->message, d->str);
     g_clear_error (&error);
     g_string_free (d, TRUE);
     return NULL;
@@ -454,8 +469,8 @@ make_video_bin (Pass * pass, const GstVideoInfo * vinfo)
   stab = gst_bin_get_by_name (GST_BIN (bin), "stab");
   configure_disstab (stab, pass);
   src = gst_element_get_static_pad (stab, "src");
-  gst_pad_add_probe (src, GST_PAD_PROBE_TYPE_BUFFER, on_stabilized_buffer,
-      pass, NULL);
+  gst_pad_add_probe (src, GST_PAD_PROBE_TYPE_BUFFER, on_stabilized_buffer, pass,
+      NULL);
   gst_object_unref (src);
   gst_object_unref (stab);
   if (opt->preview && pass->kind != PASS_ANALYSE) {
@@ -471,14 +486,14 @@ make_video_bin (Pass * pass, const GstVideoInfo * vinfo)
 /* decodebin's decoded pad: the video branch goes in here, now that the
  * decoded format (its depth, its width for the preview) is known. */
 static void
-on_decoded_pad (GstElement * decodebin, GstPad * pad, gpointer user_data)
+on_decoded_pad (GstElement *decodebin, GstPad *pad, gpointer user_data)
 {
   Pass *pass = user_data;
   GstCaps *caps = gst_pad_get_current_caps (pad);
   GstVideoInfo vinfo;
   GstPad *sink;
 
-  (void) decodebin;
+  (void)decodebin;
   if (caps == NULL)
     caps = gst_pad_query_caps (pad, NULL);
   if (pass->video_bin != NULL || !gst_video_info_from_caps (&vinfo, caps)) {
@@ -514,7 +529,7 @@ on_decoded_pad (GstElement * decodebin, GstPad * pad, gpointer user_data)
 /* A stream of IN that is not re-encoded: parsed, queued, into the muxer (or
  * a fakesink in pass 1, or when OUT's container cannot hold it). */
 static void
-add_copied_stream (Pass * pass, GstPad * pad, GstCaps * caps)
+add_copied_stream (Pass *pass, GstPad *pad, GstCaps *caps)
 {
   GstElement *queue = make ("queue");
   GstPad *queue_src, *target = NULL;
@@ -523,7 +538,7 @@ add_copied_stream (Pass * pass, GstPad * pad, GstCaps * caps)
   gst_bin_add (GST_BIN (pass->pipeline), queue);
   /* Unbounded: see the comment at the top of the file. */
   g_object_set (queue, "max-size-buffers", 0, "max-size-bytes", 0,
-      "max-size-time", (guint64) 0, NULL);
+      "max-size-time", (guint64)0, NULL);
   queue_src = gst_element_get_static_pad (queue, "src");
   if (pass->mux)
     target = gst_element_get_compatible_pad (pass->mux, queue_src, caps);
@@ -553,13 +568,13 @@ add_copied_stream (Pass * pass, GstPad * pad, GstCaps * caps)
 }
 
 static void
-on_parsed_pad (GstElement * parsebin, GstPad * pad, gpointer user_data)
+on_parsed_pad (GstElement *parsebin, GstPad *pad, gpointer user_data)
 {
   Pass *pass = user_data;
   GstCaps *caps = gst_pad_get_current_caps (pad);
   const gchar *media;
 
-  (void) parsebin;
+  (void)parsebin;
   if (caps == NULL)
     caps = gst_pad_query_caps (pad, NULL);
   media = gst_structure_get_name (gst_caps_get_structure (caps, 0));
@@ -592,11 +607,11 @@ on_parsed_pad (GstElement * parsebin, GstPad * pad, gpointer user_data)
 }
 
 static void
-on_no_more_pads (GstElement * parsebin, gpointer user_data)
+on_no_more_pads (GstElement *parsebin, gpointer user_data)
 {
   Pass *pass = user_data;
 
-  (void) parsebin;
+  (void)parsebin;
   if (!pass->have_video) {
     g_printerr (TOOL ": %s has no video stream\n", pass->opt->input);
     fail (pass);
@@ -604,28 +619,29 @@ on_no_more_pads (GstElement * parsebin, gpointer user_data)
 }
 
 static gboolean
-on_bus_message (GstBus * bus, GstMessage * msg, gpointer user_data)
+on_bus_message (GstBus *bus, GstMessage *msg, gpointer user_data)
 {
   Pass *pass = user_data;
 
-  (void) bus;
+  (void)bus;
   switch (GST_MESSAGE_TYPE (msg)) {
     case GST_MESSAGE_EOS:
       pass->finished = TRUE;
       g_main_loop_quit (pass->loop);
       break;
-    case GST_MESSAGE_ERROR:{
+    case GST_MESSAGE_ERROR: {
       GError *err = NULL;
       gchar *debug = NULL;
       const gchar *src = GST_OBJECT_NAME (GST_MESSAGE_SRC (msg));
 
       if (pass->failed)
-        break;                  /* the first error says why */
+        break; /* the first error says why */
       gst_message_parse_error (msg, &err, &debug);
       if (pass->tty)
         g_printerr ("\n");
-      if (g_str_has_prefix (src, "filesrc") || g_str_has_prefix (src,
-              "typefind") || g_str_has_prefix (src, "parsebin"))
+      if (g_str_has_prefix (src, "filesrc") ||
+          g_str_has_prefix (src, "typefind") ||
+          g_str_has_prefix (src, "parsebin"))
         g_printerr (TOOL ": cannot read %s: %s\n", pass->opt->input,
             err->message);
       else if (g_str_has_prefix (src, "filesink"))
@@ -640,13 +656,13 @@ on_bus_message (GstBus * bus, GstMessage * msg, gpointer user_data)
       fail (pass);
       break;
     }
-    case GST_MESSAGE_WARNING:{
+    case GST_MESSAGE_WARNING: {
       GError *err = NULL;
       gchar *debug = NULL;
       gst_message_parse_warning (msg, &err, &debug);
       if (!pass->opt->quiet)
-        g_printerr ("%s" TOOL ": warning from %s: %s\n", pass->tty ? "\n" :
-            "", GST_OBJECT_NAME (GST_MESSAGE_SRC (msg)), err->message);
+        g_printerr ("%s" TOOL ": warning from %s: %s\n", pass->tty ? "\n" : "",
+            GST_OBJECT_NAME (GST_MESSAGE_SRC (msg)), err->message);
       g_clear_error (&err);
       g_free (debug);
       break;
@@ -659,8 +675,8 @@ on_bus_message (GstBus * bus, GstMessage * msg, gpointer user_data)
 
 /* Runs one pass to the end; returns its frame count, or -1 on failure. */
 static gint
-run_pass (const Options * opt, PassKind kind, const gchar * transform,
-    const gchar * label)
+run_pass (const Options *opt, PassKind kind, const gchar *transform,
+    const gchar *label)
 {
   Pass pass = { 0 };
   GstElement *src, *parsebin, *sink = NULL;
@@ -702,13 +718,14 @@ run_pass (const Options * opt, PassKind kind, const gchar * transform,
     tick = g_timeout_add (pass.tty ? 250 : 500, on_progress_tick, &pass);
   pass.start_us = g_get_monotonic_time ();
   if (gst_element_set_state (pass.pipeline, GST_STATE_PLAYING) ==
-      GST_STATE_CHANGE_FAILURE && !pass.failed) {
+          GST_STATE_CHANGE_FAILURE &&
+      !pass.failed) {
     /* The ERROR message on the bus says why: read it. */
   }
   g_main_loop_run (pass.loop);
   if (tick) {
     if (!pass.failed) {
-      pass.last_decile = -1;    /* the 100% line */
+      pass.last_decile = -1; /* the 100% line */
       on_progress_tick (&pass);
     }
     g_source_remove (tick);
@@ -741,7 +758,7 @@ run_pass (const Options * opt, PassKind kind, const gchar * transform,
 }
 
 static gboolean
-check_files (const Options * opt)
+check_files (const Options *opt)
 {
   FILE *f;
   gchar *dir;
@@ -759,7 +776,8 @@ check_files (const Options * opt)
   fclose (f);
   if (muxer_for (opt->output) == NULL) {
     g_printerr (TOOL ": %s: unknown container; OUT must end in .mp4, .m4v, "
-        ".mov or .mkv\n", opt->output);
+                     ".mov or .mkv\n",
+        opt->output);
     return FALSE;
   }
   {
@@ -778,8 +796,9 @@ check_files (const Options * opt)
     return FALSE;
   }
   dir = g_path_get_dirname (opt->output);
-  if (g_file_test (opt->output, G_FILE_TEST_EXISTS) ?
-      access (opt->output, W_OK) != 0 : access (dir, W_OK) != 0) {
+  if (g_file_test (opt->output, G_FILE_TEST_EXISTS)
+          ? access (opt->output, W_OK) != 0
+          : access (dir, W_OK) != 0) {
     g_printerr (TOOL ": cannot write %s: %s\n", opt->output,
         g_strerror (errno));
     ok = FALSE;
@@ -789,8 +808,8 @@ check_files (const Options * opt)
 }
 
 static gboolean
-parse_number (const gchar * option, const gchar * text, gdouble lo,
-    gdouble hi, gdouble * out)
+parse_number (const gchar *option, const gchar *text, gdouble lo, gdouble hi,
+    gdouble *out)
 {
   gchar *end = NULL;
   gdouble v = g_ascii_strtod (text, &end);
@@ -857,11 +876,11 @@ main (int argc, char **argv)
     } else if (v && !strcmp (a, "--lookahead")) {
       if (!parse_number (a, argv[++i], 0, 10000, &n))
         return 2;
-      opt.lookahead = (gint) n;
+      opt.lookahead = (gint)n;
     } else if (v && !strcmp (a, "--quality")) {
       if (!parse_number (a, argv[++i], 0, 51, &n))
         return 2;
-      opt.quality = (gint) n;
+      opt.quality = (gint)n;
     } else if (a[0] == '-' && a[1] != '\0') {
       g_printerr (TOOL ": unknown or incomplete option '%s' (try --help)\n", a);
       return 2;
@@ -882,13 +901,13 @@ main (int argc, char **argv)
   probe = gst_element_factory_make ("disstab", NULL);
   if (probe == NULL) {
     g_printerr (TOOL ": the disstab element is not installed (for a build "
-        "tree: GST_PLUGIN_PATH=build/gst)\n");
+                     "tree: GST_PLUGIN_PATH=build/gst)\n");
     return 1;
   }
   gst_object_ref_sink (probe);
   if (opt.method) {
-    GParamSpec *pspec = g_object_class_find_property (G_OBJECT_GET_CLASS
-        (probe), "method");
+    GParamSpec *pspec =
+        g_object_class_find_property (G_OBJECT_GET_CLASS (probe), "method");
     GValue value = G_VALUE_INIT;
     gboolean ok;
     g_value_init (&value, pspec->value_type);
@@ -896,7 +915,8 @@ main (int argc, char **argv)
     g_value_unset (&value);
     if (!ok) {
       g_printerr (TOOL ": --method: no method '%s' (kmeans, block, phase, "
-          "harris, anisotropy)\n", opt.method);
+                       "harris, anisotropy)\n",
+          opt.method);
       return 2;
     }
   }
@@ -910,7 +930,7 @@ main (int argc, char **argv)
   if (opt.live) {
     status = run_pass (&opt, PASS_LIVE, NULL, "stabilize") < 0;
     if (status)
-      g_unlink (opt.output);    /* a half-written file plays nowhere */
+      g_unlink (opt.output); /* a half-written file plays nowhere */
   } else {
     GError *error = NULL;
     gint analysed, applied;
@@ -928,14 +948,15 @@ main (int argc, char **argv)
       transform = g_build_filename (tmpdir, "transform.csv", NULL);
     }
     analysed = run_pass (&opt, PASS_ANALYSE, transform, "pass 1/2 analyse");
-    applied = analysed < 0 ? -1 :
-        run_pass (&opt, PASS_APPLY, transform, "pass 2/2 stabilize");
+    applied = analysed < 0 ? -1
+                           : run_pass (&opt, PASS_APPLY, transform,
+                                 "pass 2/2 stabilize");
     status = applied < 0;
     if (analysed >= 0 && applied < 0)
       g_unlink (opt.output);
     if (applied >= 0 && applied != analysed && !opt.quiet)
-      g_printerr (TOOL ": warning: pass 1 saw %d frames, pass 2 %d\n",
-          analysed, applied);
+      g_printerr (TOOL ": warning: pass 1 saw %d frames, pass 2 %d\n", analysed,
+          applied);
     if (tmpdir) {
       g_unlink (transform);
       g_rmdir (tmpdir);

@@ -51,13 +51,20 @@ void usage(std::FILE* to) {
 }
 
 bool parse_model(const std::string& s, vs::MotionModel& m) {
-    if (s == "translation") m = vs::MM_TRANSLATION;
-    else if (s == "translation-scale") m = vs::MM_TRANSLATION_AND_SCALE;
-    else if (s == "rotation") m = vs::MM_ROTATION;
-    else if (s == "rigid") m = vs::MM_RIGID;
-    else if (s == "similarity") m = vs::MM_SIMILARITY;
-    else if (s == "affine") m = vs::MM_AFFINE;
-    else return false;
+    if (s == "translation")
+        m = vs::MM_TRANSLATION;
+    else if (s == "translation-scale")
+        m = vs::MM_TRANSLATION_AND_SCALE;
+    else if (s == "rotation")
+        m = vs::MM_ROTATION;
+    else if (s == "rigid")
+        m = vs::MM_RIGID;
+    else if (s == "similarity")
+        m = vs::MM_SIMILARITY;
+    else if (s == "affine")
+        m = vs::MM_AFFINE;
+    else
+        return false;
     return true;
 }
 
@@ -135,8 +142,8 @@ int main(int argc, char** argv) {
             cv::Mat frame = stabilizer.nextFrame();
             if (frame.empty()) break;
             if (!writer.isOpened()) {
-                writer.open(output, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                            fps, frame.size(), true);
+                writer.open(output, cv::CAP_OPENCV_MJPEG,
+                            cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, frame.size(), true);
                 if (!writer.isOpened()) die("cannot open '" + output + "' for writing (MJPG AVI)");
                 writer.set(cv::VIDEOWRITER_PROP_QUALITY, quality);
             }
@@ -148,10 +155,11 @@ int main(int argc, char** argv) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (frames == 0) die("no frames read from '" + input + "'");
         if (!quiet)
-            std::printf("videostab-runner: %ld frames in %.2f s (%.1f frames/s), radius %d, "
-                        "trim ratio %g, model %s -> %s\n",
-                        frames, secs, secs > 0 ? frames / secs : 0.0, radius, trim,
-                        model_name.c_str(), output.c_str());
+            std::printf(
+                "videostab-runner: %ld frames in %.2f s (%.1f frames/s), radius %d, "
+                "trim ratio %g, model %s -> %s\n",
+                frames, secs, secs > 0 ? frames / secs : 0.0, radius, trim, model_name.c_str(),
+                output.c_str());
     } catch (const std::exception& e) {
         die(e.what());
     }

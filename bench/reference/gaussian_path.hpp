@@ -56,6 +56,8 @@ inline std::vector<RigidTransform> gaussian_path(const std::vector<RigidTransfor
 /// exp(-d^2 / (smoothing/2)^2) over +-smoothing frames, i.e. a Gaussian of
 /// sigma = smoothing / (2 sqrt 2) = 5.3 frames, renormalised at the ends
 /// (vid.stab transform.c, cameraPathGaussian).
-inline double vidstab_sigma(int smoothing) { return smoothing / (2.0 * std::sqrt(2.0)); }
+inline double vidstab_sigma(int smoothing) {
+    return smoothing / (2.0 * std::sqrt(2.0));
+}
 
 }  // namespace disstab::bench

@@ -47,11 +47,13 @@ void ReferencePath::advance(FrameResult& result, const cv::Mat& prev, const cv::
         const MotionEstimate to_ref = measure(reference_, curr);
         const cv::Size full = result.size;
         const double reach = options_.max_offset_fraction * std::min(full.width, full.height);
-        const bool held = to_ref.ok && to_ref.confidence >= std::max(options_.min_confidence, min_confidence_) &&
-                          std::hypot(to_ref.motion.dx_px, to_ref.motion.dy_px) <= reach &&
-                          std::fabs(deg_from_rad(to_ref.motion.angle_rad)) <= options_.max_angle_deg;
+        const bool held =
+            to_ref.ok && to_ref.confidence >= std::max(options_.min_confidence, min_confidence_) &&
+            std::hypot(to_ref.motion.dx_px, to_ref.motion.dy_px) <= reach &&
+            std::fabs(deg_from_rad(to_ref.motion.angle_rad)) <= options_.max_angle_deg;
         if (held) {
-            const ZoomedTransform path = compose(ZoomedTransform{to_ref.motion, to_ref.scale}, reference_path_);
+            const ZoomedTransform path =
+                compose(ZoomedTransform{to_ref.motion, to_ref.scale}, reference_path_);
             result.estimate = to_ref;
             // reported frame to frame
             const ZoomedTransform step = compose(path, inverse(raw_));

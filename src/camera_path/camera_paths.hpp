@@ -12,7 +12,9 @@ public:
     explicit FrameToFramePath(const StabilizerConfig& config) { retune(config); }
     void advance(FrameResult& result, const cv::Mat& prev, const cv::Mat& curr,
                  const MotionMeter& measure) override;
-    void retune(const StabilizerConfig& config) override { min_confidence_ = config.min_confidence; }
+    void retune(const StabilizerConfig& config) override {
+        min_confidence_ = config.min_confidence;
+    }
 
 private:
     double min_confidence_ = 0.0;
@@ -34,7 +36,7 @@ public:
 private:
     ReferenceOptions options_;
     double min_confidence_ = 0.0;
-    cv::Mat reference_;            ///< the reference's analysis frame
+    cv::Mat reference_;               ///< the reference's analysis frame
     ZoomedTransform reference_path_;  ///< raw path of the reference frame
     bool have_reference_ = false;
 };

@@ -22,11 +22,11 @@ void CorrectionPolicy::configure(const StabilizerConfig& config) {
 void CorrectionPolicy::decide(FrameResult& r) {
     // Composing with the inverse would leave rounding residue of 1e-16 where
     // the planner kept the path (smoother=none).
-    const bool unchanged = r.smoothed_path.dx_px == r.raw_path.dx_px &&
-                           r.smoothed_path.dy_px == r.raw_path.dy_px &&
-                           r.smoothed_path.angle_rad == r.raw_path.angle_rad &&
-                           r.smoothed_zoom == r.raw_zoom;
-    const ZoomedTransform c = unchanged ? ZoomedTransform{} : compose(r.smoothed_view(), inverse(r.raw_view()));
+    const bool unchanged =
+        r.smoothed_path.dx_px == r.raw_path.dx_px && r.smoothed_path.dy_px == r.raw_path.dy_px &&
+        r.smoothed_path.angle_rad == r.raw_path.angle_rad && r.smoothed_zoom == r.raw_zoom;
+    const ZoomedTransform c =
+        unchanged ? ZoomedTransform{} : compose(r.smoothed_view(), inverse(r.raw_view()));
     r.correction = eased(c.rigid, r.correction_gain);
     r.zoom = c.zoom;
     r.limited = limit_correction(r.correction, limits_);

@@ -31,9 +31,8 @@ public:
     /// apply(warp.transform, p, frame_centre(full_size)). Pixels whose source
     /// lies outside the frame get `border` (per channel) with
     /// EdgeMode::Constant, edge pixels otherwise.
-    virtual void warp(const cv::Mat& src, cv::Mat& dst, const WarpRequest& warp,
-                      cv::Size full_size, PlaneGeometry geometry,
-                      const cv::Scalar& border) const = 0;
+    virtual void warp(const cv::Mat& src, cv::Mat& dst, const WarpRequest& warp, cv::Size full_size,
+                      PlaneGeometry geometry, const cv::Scalar& border) const = 0;
 
     /// The rigid correction alone, constant border.
     void warp_plane(const cv::Mat& src, cv::Mat& dst, const RigidTransform& correction,

@@ -13,14 +13,15 @@ enum class MethodKind : int {
     KMeans = 0,  ///< Farneback dense flow + K-means dominant cluster (Rahmaniar 2021)
     Block = 1,   ///< block matching, MSE criterion, median / robust rigid fit (course deck)
     Phase = 2,   ///< phase correlation, global and per tile (course deck)
-    Harris = 3,      ///< Harris corners, SSD tracks, robust similarity fit (course deck)
-    Anisotropy = 4,  ///< gradient-anisotropy corners, 41x41 mutual matches, median + pivots (course deck)
+    Harris = 3,  ///< Harris corners, SSD tracks, robust similarity fit (course deck)
+    Anisotropy =
+        4,  ///< gradient-anisotropy corners, 41x41 mutual matches, median + pivots (course deck)
 };
 
 /// Trajectory smoothers; numeric values mirrored by the element's GEnum.
 enum class SmootherKind : int {
-    Kalman = 0,  ///< causal constant-velocity Kalman filter
-    None = 1,    ///< no smoothing: estimate and report only, frames pass unchanged
+    Kalman = 0,         ///< causal constant-velocity Kalman filter
+    None = 1,           ///< no smoothing: estimate and report only, frames pass unchanged
     MovingAverage = 2,  ///< centred boxcar over 2*lookahead+1 frames (holds lookahead frames)
     /// The path planned inside the crop budget (src/plan/): a causal gimbal
     /// at lookahead 0 (causal_gimbal.hpp), model-predictive over the window
@@ -113,7 +114,8 @@ enum class FlowAggregation : int {
 /// The dense optical flow behind method=kmeans.
 enum class DenseFlowKind : int {
     Farneback = 0,  ///< cv::calcOpticalFlowFarneback, as in Rahmaniar (2021)
-    DIS = 1,        ///< cv::DISOpticalFlow (Kroeger et al. 2016), ultrafast preset: the cheapest (docs/performance.md)
+    DIS =
+        1,  ///< cv::DISOpticalFlow (Kroeger et al. 2016), ultrafast preset: the cheapest (docs/performance.md)
     /// DIS, ultrafast preset, down to pyramid level 1 instead of 2: cheaper
     /// than Farneback (docs/performance.md) and as accurate with a large
     /// moving object (docs/accuracy.md), where the coarser DIS is not.
@@ -134,15 +136,15 @@ struct KMeansFlowOptions {
     /// sequence and clip measured (docs/performance.md, issue 14).
     DenseFlowKind flow = DenseFlowKind::DISFine;
     FarnebackOptions farneback;
-    int grid_step_px = 8;           ///< flow sampled every grid_step_px (analysis pixels)
-    int border_px = 8;              ///< no samples this close to the edge (flow is unreliable there)
-    int max_clusters = 6;           ///< upper bound on K; the paper's sqrt(n/2) is capped by this
+    int grid_step_px = 8;  ///< flow sampled every grid_step_px (analysis pixels)
+    int border_px = 8;     ///< no samples this close to the edge (flow is unreliable there)
+    int max_clusters = 6;  ///< upper bound on K; the paper's sqrt(n/2) is capped by this
     int min_clusters = 1;
-    int reference_sets = 5;         ///< B in Tibshirani et al.: the real-time budget
-    int gap_sample_size = 200;      ///< vectors the gap statistic clusters (subsampled)
+    int reference_sets = 5;     ///< B in Tibshirani et al.: the real-time budget
+    int gap_sample_size = 200;  ///< vectors the gap statistic clusters (subsampled)
     GapReference gap_reference = GapReference::PrincipalAxes;
     FlowAggregation aggregation = FlowAggregation::LargestCluster;
-    bool robust_fit = true;         ///< Tukey-reweighted fit inside the cluster, not plain LS
+    bool robust_fit = true;  ///< Tukey-reweighted fit inside the cluster, not plain LS
     /// Pick the cluster whose motion explains the most vectors of the whole
     /// field (and fit to those), not the one with the most members.
     bool choose_by_support = true;
@@ -157,11 +159,13 @@ struct KMeansFlowOptions {
     /// pyramid and a second pass (9.9 M against 5.4 M instructions per
     /// frame at 320x240) at equal accuracy (docs/performance.md, issue 14).
     int lk_levels = 0;
-    int dis_preset = 0;             ///< flow=dis/dis-fine: cv::DISOpticalFlow preset (0 ultrafast, 1 fast, 2 medium)
-    int dis_finest_scale = -1;      ///< flow=dis/dis-fine: finest pyramid level (-1: the preset's for dis, 1 for dis-fine)
+    int dis_preset =
+        0;  ///< flow=dis/dis-fine: cv::DISOpticalFlow preset (0 ultrafast, 1 fast, 2 medium)
+    int dis_finest_scale =
+        -1;  ///< flow=dis/dis-fine: finest pyramid level (-1: the preset's for dis, 1 for dis-fine)
     double inlier_threshold_px = 1.0;
-    double min_texture = 4.0;       ///< minimum eigenvalue of the structure tensor (grey levels^2)
-    int min_support = 12;           ///< fewer textured samples than this: no estimate
+    double min_texture = 4.0;  ///< minimum eigenvalue of the structure tensor (grey levels^2)
+    int min_support = 12;      ///< fewer textured samples than this: no estimate
     /// The previous frame moved by the estimate correlates with the current
     /// one (NCC) at least this much, or the confidence is scaled by
     /// ncc / this: unrelated frames are not trusted. 0: no check.
@@ -172,14 +176,14 @@ struct KMeansFlowOptions {
 /// method=block: see src/estimators/block_matching_estimator.hpp. Sizes in
 /// analysis pixels.
 struct BlockMatchingOptions {
-    int block_size_px = 16;           ///< square blocks of the previous frame
-    int search_range_px = 15;         ///< displacements -range..range searched in x and y
-    int block_stride_px = 16;         ///< grid step; widened so that at most max_blocks are matched
-    int max_blocks = 300;             ///< bounds the cost at large analysis sizes
+    int block_size_px = 16;    ///< square blocks of the previous frame
+    int search_range_px = 15;  ///< displacements -range..range searched in x and y
+    int block_stride_px = 16;  ///< grid step; widened so that at most max_blocks are matched
+    int max_blocks = 300;      ///< bounds the cost at large analysis sizes
     /// Search a half-resolution level (range/2) then refine +-2 at analysis
     /// resolution; false: exhaustive search over the whole range (slower).
     bool coarse_to_fine = true;
-    double min_block_variance = 16.0; ///< grey levels^2: flatter blocks are not matched
+    double min_block_variance = 16.0;  ///< grey levels^2: flatter blocks are not matched
     /// Mean squared gradient (grey levels / px)^2 along x and along y implied
     /// by the MSE curvature at the match: below it the match slides along an
     /// edge (aperture problem) and the block is dropped.
@@ -187,15 +191,15 @@ struct BlockMatchingOptions {
     /// Blocks within this of the robust fit (or 3 sigma of its residuals, if
     /// more) enter the final weighted fit.
     double fit_threshold_px = 0.3;
-    double inlier_threshold_px = 1.0; ///< a block agrees with the motion within this (confidence)
-    int min_support = 8;              ///< fewer agreeing blocks: no estimate
+    double inlier_threshold_px = 1.0;  ///< a block agrees with the motion within this (confidence)
+    int min_support = 8;               ///< fewer agreeing blocks: no estimate
 };
 
 /// method=phase: see src/estimators/phase_correlation_estimator.hpp.
 struct PhaseCorrelationOptions {
-    int tiles_x = 4;                   ///< sub-windows across ...
-    int tiles_y = 4;                   ///< ... and down, for the rotation
-    int max_tile_px = 128;             ///< larger grid cells get a centred tile of this size (cost)
+    int tiles_x = 4;        ///< sub-windows across ...
+    int tiles_y = 4;        ///< ... and down, for the rotation
+    int max_tile_px = 128;  ///< larger grid cells get a centred tile of this size (cost)
     /// Motion moving the frame corners by more than this: fit the tiles
     /// again on the current frame with the motion undone (rotation smears
     /// the peaks, large shifts cut the overlap).
@@ -204,11 +208,11 @@ struct PhaseCorrelationOptions {
     /// makes the peak a ~1 px Gaussian, which a 3-point fit locates to
     /// ~0.01 px, and quiets the noisy high frequencies. <= 0: none.
     double peak_sigma = 0.15;
-    double min_response = 0.15;        ///< a weaker global peak (0..1) is no estimate
-    double min_tile_response = 0.3;    ///< weaker tile peaks are dropped
-    int min_tiles = 4;                 ///< fewer agreeing tiles: translation only, from the global peak
-    double full_confidence_response = 0.5; ///< a peak this strong counts as certain
-    double min_stddev_grey = 2.0;      ///< flatter frames / tiles are not correlated
+    double min_response = 0.15;      ///< a weaker global peak (0..1) is no estimate
+    double min_tile_response = 0.3;  ///< weaker tile peaks are dropped
+    int min_tiles = 4;  ///< fewer agreeing tiles: translation only, from the global peak
+    double full_confidence_response = 0.5;  ///< a peak this strong counts as certain
+    double min_stddev_grey = 2.0;           ///< flatter frames / tiles are not correlated
     /// Tiles within this of the robust fit (or 3 sigma of its residuals, if
     /// more) enter the final weighted fit.
     double fit_threshold_px = 0.3;
@@ -218,10 +222,10 @@ struct PhaseCorrelationOptions {
 /// method=harris: see src/estimators/harris_estimator.hpp. Sizes in
 /// analysis pixels, gradients in grey levels per pixel.
 struct HarrisOptions {
-    double k = 0.04;                 ///< R = det - k trace^2 (Harris and Stephens)
-    double tensor_sigma_px = 1.5;    ///< Gaussian window of the structure tensor
-    int max_corners = 200;           ///< strongest corners kept ...
-    int min_distance_px = 10;        ///< ... at least this far apart
+    double k = 0.04;               ///< R = det - k trace^2 (Harris and Stephens)
+    double tensor_sigma_px = 1.5;  ///< Gaussian window of the structure tensor
+    int max_corners = 200;         ///< strongest corners kept ...
+    int min_distance_px = 10;      ///< ... at least this far apart
     /// Weaker than this fraction of a strong R: not a corner. R grows
     /// with contrast^4, so one crisp corner would silence a whole frame at
     /// the 0.01 usual for minimum-eigenvalue detectors.
@@ -229,47 +233,47 @@ struct HarrisOptions {
     /// The "strongest R" above is that of the corner of this rank (0: the
     /// strongest), so a few tiny bright spots cannot set the threshold.
     int reference_rank = 10;
-    double min_response = 10.0;      ///< (grey levels/px)^4: floor on R, what makes a flat frame flat
-    int patch_px = 11;               ///< side of the SSD patch (odd)
+    double min_response = 10.0;  ///< (grey levels/px)^4: floor on R, what makes a flat frame flat
+    int patch_px = 11;           ///< side of the SSD patch (odd)
     /// The pyramid level tracked first is the deepest at least this wide
     /// (but one level down at least): 160 -> level 1 at 320x240, 2 at 960x540.
     /// 0: no coarse level.
     int coarse_width_px = 160;
-    int coarse_radius_px = 8;        ///< search radius there, in its pixels (x2^level)
-    int search_radius_px = 4;        ///< search radius around the coarse prediction
-    int backward_radius_px = 2;      ///< forward-backward search around the corner
-    double max_ssd_ratio = 0.8;      ///< best SSD / best SSD >= 2 px away: above, ambiguous
-    double max_fb_error_px = 0.5;    ///< forward-backward disagreement allowed
-    int fit_iterations = 8;          ///< Tukey reweightings of the similarity fit
+    int coarse_radius_px = 8;      ///< search radius there, in its pixels (x2^level)
+    int search_radius_px = 4;      ///< search radius around the coarse prediction
+    int backward_radius_px = 2;    ///< forward-backward search around the corner
+    double max_ssd_ratio = 0.8;    ///< best SSD / best SSD >= 2 px away: above, ambiguous
+    double max_fb_error_px = 0.5;  ///< forward-backward disagreement allowed
+    int fit_iterations = 8;        ///< Tukey reweightings of the similarity fit
     /// Tracks further than this from the motion have no say in the fit
     /// (floor of Tukey's cut-off; cap of the MSAC cost choosing its start).
     double fit_tolerance_px = 0.5;
-    int hypotheses = 64;             ///< two-track RANSAC starts of the fit
+    int hypotheses = 64;  ///< two-track RANSAC starts of the fit
     /// Report the fitted zoom in MotionEstimate::scale (motion-model=
     /// similarity); otherwise the similarity's rigid part is reported.
     bool report_scale = false;
     double inlier_threshold_px = 1.0;
-    int min_support = 12;            ///< fewer agreeing tracks: no estimate
+    int min_support = 12;  ///< fewer agreeing tracks: no estimate
 };
 
 /// method=anisotropy: see src/estimators/anisotropy_estimator.hpp. Sizes in
 /// analysis pixels, intensities in units of the frame's standard deviation.
 struct AnisotropyOptions {
-    int window_px = 15;              ///< window of the energy / anisotropy measure, and the patch
-    int max_corners = 200;           ///< strongest corners kept ...
-    int min_distance_px = 10;        ///< ... at least this far apart
-    double max_coherence = 0.5;      ///< ((l1-l2)/(l1+l2))^2 above this: an edge, not a corner
-    double quality_level = 0.05;     ///< weaker than this fraction of the strongest: not a corner
-    double min_stddev_grey = 2.0;    ///< flatter frames are not normalised (noise would be amplified)
-    int search_px = 41;              ///< side of the square search window (the deck's 41x41)
-    double mutual_tolerance_px = 1.0; ///< matching back must land this close to the corner
-    double max_radial_cos = 0.9;     ///< rotation: vectors more radial than this are dropped
-    double min_arm_px = 20.0;        ///< rotation: points closer to the pivot are dropped
-    bool refine_robust = true;       ///< ours: Tukey rigid fit started from the deck's estimate
-    int fit_iterations = 10;         ///< its reweightings
-    double fit_tolerance_px = 0.5;   ///< floor of its Tukey cut-off: vectors further have no say
+    int window_px = 15;            ///< window of the energy / anisotropy measure, and the patch
+    int max_corners = 200;         ///< strongest corners kept ...
+    int min_distance_px = 10;      ///< ... at least this far apart
+    double max_coherence = 0.5;    ///< ((l1-l2)/(l1+l2))^2 above this: an edge, not a corner
+    double quality_level = 0.05;   ///< weaker than this fraction of the strongest: not a corner
+    double min_stddev_grey = 2.0;  ///< flatter frames are not normalised (noise would be amplified)
+    int search_px = 41;            ///< side of the square search window (the deck's 41x41)
+    double mutual_tolerance_px = 1.0;  ///< matching back must land this close to the corner
+    double max_radial_cos = 0.9;       ///< rotation: vectors more radial than this are dropped
+    double min_arm_px = 20.0;          ///< rotation: points closer to the pivot are dropped
+    bool refine_robust = true;         ///< ours: Tukey rigid fit started from the deck's estimate
+    int fit_iterations = 10;           ///< its reweightings
+    double fit_tolerance_px = 0.5;     ///< floor of its Tukey cut-off: vectors further have no say
     double inlier_threshold_px = 1.0;
-    int min_support = 12;            ///< fewer agreeing vectors: no estimate
+    int min_support = 12;  ///< fewer agreeing vectors: no estimate
 };
 
 struct KalmanOptions {
@@ -284,8 +288,8 @@ struct KalmanOptions {
     /// synthetic shake, but real handheld shake is correlated enough to
     /// trigger it and come through (docs/smoothing.md), so it is off.
     bool adaptive = false;
-    double adaptive_boost = 32.0;      ///< process noise factor during a manoeuvre
-    double adaptive_threshold = 0.9;   ///< one-sidedness of the innovations (0..1) that starts one
+    double adaptive_boost = 32.0;     ///< process noise factor during a manoeuvre
+    double adaptive_threshold = 0.9;  ///< one-sidedness of the innovations (0..1) that starts one
 };
 
 /// smoother=planner: the weights of the path optimisation
@@ -293,17 +297,18 @@ struct KalmanOptions {
 /// path is in pixels (angles in radians; the optimum does not depend on the
 /// unit), the weights are relative to follow_weight.
 struct PlannerOptions {
-    double follow_weight = 1.0;         ///< pull towards the raw path (> 0)
+    double follow_weight = 1.0;  ///< pull towards the raw path (> 0)
     double velocity_weight = 0.0;
-    double acceleration_weight = 4e3;   ///< a low-pass with its half-power period near 50 frames
+    double acceleration_weight = 4e3;  ///< a low-pass with its half-power period near 50 frames
     double jerk_weight = 0.0;
     /// Share of the budget's margin the rotation may use; the translation
     /// gets what the planned rotation leaves.
     double angle_share = 0.9;
-    int past_frames = 30;               ///< committed frames re-planned with the new ones (their raw path informs the plan)
-    int prediction_frames = 0;          ///< predicted frames planned beyond the known ones
-    double prediction_keep = 0.5;       ///< share of the budget a predicted frame may use
-    int fit_frames = 30;                ///< raw frames the trend of the prediction is fitted to
+    int past_frames =
+        30;  ///< committed frames re-planned with the new ones (their raw path informs the plan)
+    int prediction_frames = 0;     ///< predicted frames planned beyond the known ones
+    double prediction_keep = 0.5;  ///< share of the budget a predicted frame may use
+    int fit_frames = 30;           ///< raw frames the trend of the prediction is fitted to
     /// lookahead 0 (src/plan/causal_gimbal.hpp): the one-sided Gaussian's
     /// sigma, frames, and the share of its lag the straight-line fit buys back.
     double causal_sigma_frames = 30.0;
@@ -339,10 +344,10 @@ struct BorderProbeOptions {
     /// object there (4.5 px).
     double ring_fraction = 0.10;
     int min_patch_px = 20;
-    double min_stddev_grey = 1.0; ///< flatter patches have no say
-    double min_response = 0.03;   ///< weaker phase-correlation peaks have no say
-    double tolerance_px = 0.75;   ///< patches agree within this (analysis pixels)
-    int min_agreeing = 5;         ///< of the 8 patches, for the border to have a say
+    double min_stddev_grey = 1.0;  ///< flatter patches have no say
+    double min_response = 0.03;    ///< weaker phase-correlation peaks have no say
+    double tolerance_px = 0.75;    ///< patches agree within this (analysis pixels)
+    int min_agreeing = 5;          ///< of the 8 patches, for the border to have a say
     /// A residual this large (analysis px at the corners) means the estimate
     /// followed something other than the border: the border's motion wins.
     double override_px = 0.6;
@@ -424,7 +429,7 @@ struct StabilizerConfig {
     /// boxcar. kalman with 0 is causal; with L > 0 it is a fixed-lag
     /// (Rauch-Tung-Striebel) smoother over the next L frames.
     int lookahead_frames = 0;
-    int min_analysis_px = 32;     ///< smaller analysis frames are not estimated
+    int min_analysis_px = 32;  ///< smaller analysis frames are not estimated
     /// Estimates less confident than this are not trusted: the frame is taken
     /// as not moved (the path holds). A hard scene cut, a flash or motion
     /// beyond an estimator's reach give confidences near 0; real content with

@@ -4,9 +4,9 @@
 // adaptive-zoom).
 #pragma once
 
-#include "warp/zoom_policy.hpp"
 #include "disstab/config.hpp"
 #include "disstab/frame_result.hpp"
+#include "warp/zoom_policy.hpp"
 
 namespace disstab {
 

@@ -22,7 +22,7 @@ struct Stages {
     std::unique_ptr<EstimateCheck> check;        ///< which motion is the camera's, how sure
     std::unique_ptr<CameraPath> camera_path;
     std::unique_ptr<PathPlanner> planner;
-    std::unique_ptr<Compensator> compensator;    ///< the renderer's warp
+    std::unique_ptr<Compensator> compensator;  ///< the renderer's warp
 };
 
 /// Builds the stages for a configuration; a Stabilizer calls it at

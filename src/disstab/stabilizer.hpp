@@ -66,8 +66,8 @@ public:
     /// warped into `out` by result.applied(), with the border policy
     /// (FrameRenderer; fill-previous keeps the previous output). Call once
     /// per output frame, in pop order.
-    void render(const FrameResult& result, const std::vector<cv::Mat>& in, std::vector<cv::Mat>& out,
-                const std::vector<PlaneFormat>& planes);
+    void render(const FrameResult& result, const std::vector<cv::Mat>& in,
+                std::vector<cv::Mat>& out, const std::vector<PlaneFormat>& planes);
 
     /// End of stream: every pushed frame becomes poppable.
     void drain();

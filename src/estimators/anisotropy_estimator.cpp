@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <array>
-#include <limits>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/imgproc.hpp>
 
@@ -144,10 +144,9 @@ RigidTransform AnisotropyEstimator::median_and_pivot(cv::Size size) {
     // the angles agree best wins.
     const cv::Point2d centre = frame_centre(size);
     const double w = size.width - 1, h = size.height - 1;
-    const std::array<cv::Point2d, 5> pivots = {centre, cv::Point2d(w / 3, h / 3),
-                                               cv::Point2d(2 * w / 3, h / 3),
-                                               cv::Point2d(w / 3, 2 * h / 3),
-                                               cv::Point2d(2 * w / 3, 2 * h / 3)};
+    const std::array<cv::Point2d, 5> pivots = {
+        centre, cv::Point2d(w / 3, h / 3), cv::Point2d(2 * w / 3, h / 3),
+        cv::Point2d(w / 3, 2 * h / 3), cv::Point2d(2 * w / 3, 2 * h / 3)};
     // Below this length a residual vector has no direction to test (its
     // angle about any pivot is ~0, which is what it says).
     const double min_vector_px = 0.25;

@@ -77,7 +77,8 @@ bool BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
     const uchar* block = prev.ptr(y) + x;
     auto ssd = [&](int dx, int dy) {
         int& cached = cache[std::size_t(dy + r) * side + (dx + r)];
-        if (cached < 0) cached = block_ssd(block, prev.step, curr.ptr(y + dy) + x + dx, curr.step, n);
+        if (cached < 0)
+            cached = block_ssd(block, prev.step, curr.ptr(y + dy) + x + dx, curr.step, n);
         return cached;
     };
 
@@ -89,7 +90,8 @@ bool BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
         const uchar* coarse_block = prev_coarse_.ptr(cy) + cx;
         int best = INT_MAX, cdx = 0, cdy = 0;
         for (int dy = std::max(-cr, -cy); dy <= std::min(cr, curr_coarse_.rows - cn - cy); ++dy)
-            for (int dx = std::max(-cr, -cx); dx <= std::min(cr, curr_coarse_.cols - cn - cx); ++dx) {
+            for (int dx = std::max(-cr, -cx); dx <= std::min(cr, curr_coarse_.cols - cn - cx);
+                 ++dx) {
                 const int s = block_ssd(coarse_block, prev_coarse_.step,
                                         curr_coarse_.ptr(cy + dy) + cx + dx, curr_coarse_.step, cn);
                 if (s < best) {
@@ -173,7 +175,8 @@ bool BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
     return true;
 }
 
-MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey, const cv::Mat& curr_grey) {
+MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey,
+                                                const cv::Mat& curr_grey) {
     MotionEstimate result;
     CV_Assert(prev_grey.type() == CV_8UC1 && curr_grey.type() == CV_8UC1);
     CV_Assert(prev_grey.size() == curr_grey.size());
@@ -193,23 +196,29 @@ MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey, const 
     const int blocks = int(origins_.size());
     block_state_.assign(std::size_t(blocks), 0);
     block_match_.resize(std::size_t(blocks));
-    parallel_for(cv::Range(0, blocks), [&](const cv::Range& range) {
-        thread_local std::vector<int> cache;
-        for (int b = range.start; b < range.end; ++b) {
-            const cv::Point& o = origins_[b];
-            double sum = 0, sum_sq = 0;
-            for (int j = 0; j < block_px_; ++j) {
-                const uchar* row = prev_grey.ptr(o.y + j) + o.x;
-                for (int i = 0; i < block_px_; ++i) {
-                    sum += row[i];
-                    sum_sq += double(row[i]) * row[i];
+    parallel_for(
+        cv::Range(0, blocks),
+        [&](const cv::Range& range) {
+            thread_local std::vector<int> cache;
+            for (int b = range.start; b < range.end; ++b) {
+                const cv::Point& o = origins_[b];
+                double sum = 0, sum_sq = 0;
+                for (int j = 0; j < block_px_; ++j) {
+                    const uchar* row = prev_grey.ptr(o.y + j) + o.x;
+                    for (int i = 0; i < block_px_; ++i) {
+                        sum += row[i];
+                        sum_sq += double(row[i]) * row[i];
+                    }
                 }
+                const double variance = sum_sq / area - (sum / area) * (sum / area);
+                if (!(variance >= options_.min_block_variance)) continue;
+                block_state_[b] =
+                    match_block(prev_grey, curr_grey, o.x, o.y, variance, block_match_[b], cache)
+                        ? 2
+                        : 1;
             }
-            const double variance = sum_sq / area - (sum / area) * (sum / area);
-            if (!(variance >= options_.min_block_variance)) continue;
-            block_state_[b] = match_block(prev_grey, curr_grey, o.x, o.y, variance, block_match_[b], cache) ? 2 : 1;
-        }
-    }, std::max(1, blocks / 16));
+        },
+        std::max(1, blocks / 16));
     int textured = 0;
     matches_.clear();
     for (int b = 0; b < blocks; ++b) {
@@ -247,16 +256,16 @@ MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey, const 
     // (0.1 px at full resolution with a 1 px threshold, measured). The
     // floor is loosened where the matches themselves are noisier.
     std::vector<double> residuals(n);
-    for (int i = 0; i < n; ++i)
-        residuals[i] = rigid_residual(correspondences_, i, robust, centre);
+    for (int i = 0; i < n; ++i) residuals[i] = rigid_residual(correspondences_, i, robust, centre);
     const double threshold =
         std::max(options_.fit_threshold_px, 3.0 * 1.4826 * median_of(residuals));
     std::vector<int> inliers;
     for (int i = 0; i < n; ++i)
         if (residuals[i] < threshold) inliers.push_back(i);
     const RigidTransform motion =
-        int(inliers.size()) >= 3 ? fit_rigid_least_squares(correspondences_, centre, weights, inliers)
-                                 : robust;
+        int(inliers.size()) >= 3
+            ? fit_rigid_least_squares(correspondences_, centre, weights, inliers)
+            : robust;
 
     int support = 0;
     for (int i = 0; i < n; ++i)

@@ -37,9 +37,9 @@ public:
 private:
     /// One matched block: where it moved, and how well it matched.
     struct Match {
-        cv::Point2d centre_px;   ///< block centre in the previous frame
-        cv::Point2d motion_px;   ///< sub-pixel displacement into the current frame
-        double weight = 0.0;     ///< in the final fit: the better the match, the larger
+        cv::Point2d centre_px;  ///< block centre in the previous frame
+        cv::Point2d motion_px;  ///< sub-pixel displacement into the current frame
+        double weight = 0.0;    ///< in the final fit: the better the match, the larger
     };
 
     /// Block origins of a grid with at most max_blocks blocks whose whole
@@ -59,7 +59,7 @@ private:
     std::vector<cv::Point> origins_;
     cv::Mat prev_coarse_, curr_coarse_;  // reused between frames: no per-frame allocation
     std::vector<Match> matches_, block_match_;
-    std::vector<char> block_state_;      // per origin: 0 flat, 1 no match, 2 matched
+    std::vector<char> block_state_;  // per origin: 0 flat, 1 no match, 2 matched
     Correspondences correspondences_;
 };
 

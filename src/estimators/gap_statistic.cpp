@@ -77,7 +77,9 @@ void draw_reference(const ReferenceBox& box, cv::RNG& rng, cv::Mat& out) {
 }
 
 // log W_k with a floor: a cluster of identical vectors has W = 0.
-double log_dispersion(double w, int n) { return std::log(w + 1e-9 * n + 1e-12); }
+double log_dispersion(double w, int n) {
+    return std::log(w + 1e-9 * n + 1e-12);
+}
 
 }  // namespace
 

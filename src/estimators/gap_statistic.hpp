@@ -21,9 +21,9 @@ struct GapOptions {
 };
 
 struct GapResult {
-    int clusters = 1;              ///< the chosen k
-    std::vector<double> gap;       ///< Gap(k) for k = 1 .. evaluated
-    std::vector<double> s;         ///< s_k = sd_k sqrt(1 + 1/B)
+    int clusters = 1;         ///< the chosen k
+    std::vector<double> gap;  ///< Gap(k) for k = 1 .. evaluated
+    std::vector<double> s;    ///< s_k = sd_k sqrt(1 + 1/B)
 };
 
 /// Within-cluster dispersion W_k of `data` (N x 2, CV_32F) clustered by

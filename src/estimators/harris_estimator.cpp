@@ -253,10 +253,9 @@ void HarrisEstimator::track(const cv::Mat& prev, const cv::Mat& curr,
     const int side = options_.patch_px;
     for (std::size_t i = 0; i < corners.size(); ++i) {
         const cv::Point p = corners[i];
-        const cv::Point guess =
-            predicted.empty() ? p
-                              : cv::Point(int(std::lround(predicted[i].x)),
-                                          int(std::lround(predicted[i].y)));
+        const cv::Point guess = predicted.empty() ? p
+                                                  : cv::Point(int(std::lround(predicted[i].x)),
+                                                              int(std::lround(predicted[i].y)));
         const cv::Mat templ = prev(cv::Rect(p.x - half, p.y - half, side, side));
         const DistinctMatch fwd = match_distinct(curr, templ, guess, radius_px, ssd_);
         // Repeated texture and edges match several places almost equally.

@@ -49,8 +49,10 @@ float min_eigen_5x5(const cv::Mat& img, int x, int y) {
         const uchar* up = r - step;
         const uchar* dn = r + step;
         for (int u = -2; u <= 2; ++u) {
-            const int dx = (up[u + 1] - up[u - 1]) + 2 * (r[u + 1] - r[u - 1]) + (dn[u + 1] - dn[u - 1]);
-            const int dy = (dn[u - 1] + 2 * dn[u] + dn[u + 1]) - (up[u - 1] + 2 * up[u] + up[u + 1]);
+            const int dx =
+                (up[u + 1] - up[u - 1]) + 2 * (r[u + 1] - r[u - 1]) + (dn[u + 1] - dn[u - 1]);
+            const int dy =
+                (dn[u - 1] + 2 * dn[u] + dn[u + 1]) - (up[u - 1] + 2 * up[u] + up[u + 1]);
             sxx += dx * dx;
             sxy += dx * dy;
             syy += dy * dy;
@@ -192,10 +194,11 @@ RigidTransform KMeansFlowEstimator::refine_with_lk(const cv::Mat& prev, const cv
         lk_next_.emplace_back(float(q.x), float(q.y));
     }
     if (lk_prev_.size() < 8) return motion;
-    cv::calcOpticalFlowPyrLK(prev, curr, lk_prev_, lk_next_, lk_status_, lk_error_,
-                             cv::Size(options_.lk_window_px, options_.lk_window_px), std::max(0, options_.lk_levels),
-                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01),
-                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    cv::calcOpticalFlowPyrLK(
+        prev, curr, lk_prev_, lk_next_, lk_status_, lk_error_,
+        cv::Size(options_.lk_window_px, options_.lk_window_px), std::max(0, options_.lk_levels),
+        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01),
+        cv::OPTFLOW_USE_INITIAL_FLOW);
     lk_tracks_.clear();
     for (std::size_t i = 0; i < lk_prev_.size(); ++i) {
         if (!lk_status_[i]) continue;
@@ -253,28 +256,30 @@ MotionEstimate KMeansFlowEstimator::estimate(const cv::Mat& prev_grey, const cv:
     RigidTransform motion;
     last_clusters_ = 0;
     switch (options_.aggregation) {
-    case FlowAggregation::Median: {
-        const RigidMapping rotation_only(RigidTransform{0, 0, global.angle_rad}, centre);
-        for (int i = 0; i < n; ++i) {
-            const cv::Point2d p = samples_.points[i];
-            const cv::Point2d rotational = rotation_only(p) - p;
-            fx[i] = samples_.flows[i].x - rotational.x;
-            fy[i] = samples_.flows[i].y - rotational.y;
+        case FlowAggregation::Median: {
+            const RigidMapping rotation_only(RigidTransform{0, 0, global.angle_rad}, centre);
+            for (int i = 0; i < n; ++i) {
+                const cv::Point2d p = samples_.points[i];
+                const cv::Point2d rotational = rotation_only(p) - p;
+                fx[i] = samples_.flows[i].x - rotational.x;
+                fy[i] = samples_.flows[i].y - rotational.y;
+            }
+            motion = {median_of(fx), median_of(fy), global.angle_rad};
+            break;
         }
-        motion = {median_of(fx), median_of(fy), global.angle_rad};
-        break;
-    }
-    case FlowAggregation::LeastSquaresAll:
-        motion = fit_rigid_least_squares(samples_, centre);
-        break;
-    case FlowAggregation::LargestCluster: {
-        RigidTransform start = global;
-        const std::vector<int> members = largest_cluster(global, centre, start);
-        motion = options_.robust_fit ? fit_rigid_robust(samples_, centre, start, members, 5, 0.25, 0.25)
-                                     : fit_rigid_least_squares(samples_, centre, {}, members);
-        if (options_.refine_lk) motion = refine_with_lk(prev_grey, curr_grey, motion, members, centre);
-        break;
-    }
+        case FlowAggregation::LeastSquaresAll:
+            motion = fit_rigid_least_squares(samples_, centre);
+            break;
+        case FlowAggregation::LargestCluster: {
+            RigidTransform start = global;
+            const std::vector<int> members = largest_cluster(global, centre, start);
+            motion = options_.robust_fit
+                         ? fit_rigid_robust(samples_, centre, start, members, 5, 0.25, 0.25)
+                         : fit_rigid_least_squares(samples_, centre, {}, members);
+            if (options_.refine_lk)
+                motion = refine_with_lk(prev_grey, curr_grey, motion, members, centre);
+            break;
+        }
     }
 
     int support = 0;
@@ -330,7 +335,8 @@ double KMeansFlowEstimator::aligned_similarity(const cv::Mat& prev, const cv::Ma
             const double fx = px - ix, fy = py - iy;
             const uchar* r0 = prev.ptr<uchar>(iy) + ix;
             const uchar* r1 = prev.ptr<uchar>(iy + 1) + ix;
-            const double a = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+            const double a =
+                (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
             const double b = c[x];
             sa += a;
             sb += b;

@@ -31,10 +31,11 @@ private:
     std::vector<int> largest_cluster(const RigidTransform& global, const cv::Point2d& centre,
                                      RigidTransform& start);
 
-    double aligned_similarity(const cv::Mat& prev, const cv::Mat& curr, const RigidTransform& motion,
-                              const cv::Point2d& centre) const;
-    RigidTransform refine_with_lk(const cv::Mat& prev, const cv::Mat& curr, const RigidTransform& motion,
-                                  const std::vector<int>& members, const cv::Point2d& centre);
+    double aligned_similarity(const cv::Mat& prev, const cv::Mat& curr,
+                              const RigidTransform& motion, const cv::Point2d& centre) const;
+    RigidTransform refine_with_lk(const cv::Mat& prev, const cv::Mat& curr,
+                                  const RigidTransform& motion, const std::vector<int>& members,
+                                  const cv::Point2d& centre);
 
     KMeansFlowOptions options_;
     std::vector<cv::Point2f> lk_prev_, lk_next_;

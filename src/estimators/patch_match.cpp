@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
-#include <type_traits>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -33,9 +33,9 @@ double parabola_vertex(double a, double b, double c) {
 template <typename Pixel, typename TemplatePixel>
 struct PaddedSearch {
     static constexpr int kLanes = 8;
-    int rows = 0, cols = 0;     // template
-    int nv = 0;                 // vectors per template row
-    int stride = 0;             // of the window buffer, in pixels
+    int rows = 0, cols = 0;  // template
+    int nv = 0;              // vectors per template row
+    int stride = 0;          // of the window buffer, in pixels
     const Pixel* window = nullptr;
     const TemplatePixel* templ = nullptr;
 
@@ -89,7 +89,8 @@ struct Search<uchar> : PaddedSearch<uchar, std::int16_t> {
                 __m128i d = _mm_sub_epi16(
                     pa, _mm_loadu_si128(reinterpret_cast<const __m128i*>(t + v * kLanes)));
                 if (v == nv - 1)
-                    d = _mm_and_si128(d, _mm_loadu_si128(reinterpret_cast<const __m128i*>(last_mask)));
+                    d = _mm_and_si128(d,
+                                      _mm_loadu_si128(reinterpret_cast<const __m128i*>(last_mask)));
                 acc = _mm_add_epi32(acc, _mm_madd_epi16(d, d));
             }
             acc = _mm_add_epi32(acc, _mm_shuffle_epi32(acc, _MM_SHUFFLE(1, 0, 3, 2)));
@@ -330,20 +331,20 @@ PatchMatch best_only(const cv::Mat& image, const cv::Mat& templ, const Window& w
     if constexpr (std::is_same_v<Pixel, float>) {
         f32_scan(s, cols, rows, &best, &m.at.x, &m.at.y);
     } else {
-    for (int y = 0; y < rows; ++y)
-        for (int x = 0; x < cols; ++x) {
-            if (x == gx && y == gy) continue;
-            // A sum stopped above the best is not the minimum; an equal one
-            // is complete, and the first in raster order wins the tie.
-            const Cost bound = Cost(best);
-            const Cost c = s.cost(x, y, bound);
-            if (c > bound) continue;
-            const float v = float(c);
-            if (v < best || (v == best && (y < m.at.y || (y == m.at.y && x < m.at.x)))) {
-                best = v;
-                m.at = {x, y};
+        for (int y = 0; y < rows; ++y)
+            for (int x = 0; x < cols; ++x) {
+                if (x == gx && y == gy) continue;
+                // A sum stopped above the best is not the minimum; an equal one
+                // is complete, and the first in raster order wins the tie.
+                const Cost bound = Cost(best);
+                const Cost c = s.cost(x, y, bound);
+                if (c > bound) continue;
+                const float v = float(c);
+                if (v < best || (v == best && (y < m.at.y || (y == m.at.y && x < m.at.x)))) {
+                    best = v;
+                    m.at = {x, y};
+                }
             }
-        }
     }
     m.best_ssd = best;
     refine(m, w, cols, rows, [&](int x, int y) { return float(s.cost(x, y, none)); });

@@ -261,7 +261,8 @@ PhaseCorrelationEstimator::TileFit PhaseCorrelationEstimator::fit_tiles(
     // a pixel of the background's (the floor loosens with noisier shifts).
     std::vector<double> residuals(n);
     for (int i = 0; i < n; ++i) residuals[i] = rigid_residual(correspondences_, i, robust, centre);
-    const double threshold = std::max(options_.fit_threshold_px, 3.0 * 1.4826 * median_of(residuals));
+    const double threshold =
+        std::max(options_.fit_threshold_px, 3.0 * 1.4826 * median_of(residuals));
     std::vector<int> inliers;
     for (int i = 0; i < n; ++i)
         if (residuals[i] < threshold) inliers.push_back(i);
@@ -323,8 +324,8 @@ MotionEstimate PhaseCorrelationEstimator::measure(const cv::Mat& prev_grey,
             result.motion = fit.motion;
             result.ok = true;
             result.support = fit.support;
-            result.confidence =
-                std::min(1.0, fit.strength / full) * double(fit.support) / std::max(1, fit.textured);
+            result.confidence = std::min(1.0, fit.strength / full) * double(fit.support) /
+                                std::max(1, fit.textured);
             return result;
         }
     }

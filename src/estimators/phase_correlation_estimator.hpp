@@ -57,11 +57,11 @@ private:
     /// What one frame contributes: computed once per frame, kept as the
     /// next call's previous frame (keyed by an exact copy of the frame).
     struct FrameSpectra {
-        cv::Mat global;                  ///< CV_32FC2 spectrum of the whole frame ...
-        bool has_global = false;         ///< ... if computed (with tiles: only when needed)
-        std::vector<cv::Mat> tiles;      ///< per tile, when rotation is fitted
-        std::vector<double> tile_stddev; ///< grey levels, of the 8-bit tile
-        double mean = 0, stddev = 0;     ///< grey levels, of the whole frame
+        cv::Mat global;                   ///< CV_32FC2 spectrum of the whole frame ...
+        bool has_global = false;          ///< ... if computed (with tiles: only when needed)
+        std::vector<cv::Mat> tiles;       ///< per tile, when rotation is fitted
+        std::vector<double> tile_stddev;  ///< grey levels, of the 8-bit tile
+        double mean = 0, stddev = 0;      ///< grey levels, of the whole frame
     };
 
     struct Peak {
@@ -81,14 +81,14 @@ private:
     MotionEstimate measure(const cv::Mat& prev_grey, const cv::Mat& curr_grey);
     /// Tile correlations of prev_ with these spectra of the current frame,
     /// and the rigid fit to them.
-    TileFit fit_tiles(const std::vector<cv::Mat>& curr_tiles, const std::vector<double>& curr_stddev,
-                      const cv::Point2d& centre);
+    TileFit fit_tiles(const std::vector<cv::Mat>& curr_tiles,
+                      const std::vector<double>& curr_stddev, const cv::Point2d& centre);
     void layout(cv::Size size);
     static void make_window(cv::Size size, double sigma, Window& w);
     void analyse(const cv::Mat& grey, FrameSpectra& out);
     void global_spectrum(const cv::Mat& grey_float, FrameSpectra& out);
-    void analyse_tiles(const cv::Mat& grey, const cv::Mat& grey_float, std::vector<cv::Mat>& spectra,
-                       std::vector<double>& stddevs);
+    void analyse_tiles(const cv::Mat& grey, const cv::Mat& grey_float,
+                       std::vector<cv::Mat>& spectra, std::vector<double>& stddevs);
     /// Spectrum of (region - mean) x Hanning, zero-padded to w.dft_size. The
     /// mean is removed first: a windowed constant is the window's own
     /// spectrum, which does not move with the content and pulls the peak
@@ -102,13 +102,13 @@ private:
     Window global_window_, tile_window_;
     std::vector<cv::Rect> tiles_;
     FrameSpectra prev_, curr_;
-    bool prev_valid_ = false;   ///< prev_ holds the spectra of cached_grey_
-    cv::Mat cached_grey_;       ///< the last current frame, to recognise it as the next previous
-    cv::Mat float_;                             // scratch, reused between frames
-    cv::Mat compensated_;                       // current frame with the first pass undone
+    bool prev_valid_ = false;  ///< prev_ holds the spectra of cached_grey_
+    cv::Mat cached_grey_;      ///< the last current frame, to recognise it as the next previous
+    cv::Mat float_;            // scratch, reused between frames
+    cv::Mat compensated_;      // current frame with the first pass undone
     std::vector<cv::Mat> compensated_tiles_;
     std::vector<double> compensated_stddev_, responses_;
-    std::vector<Peak> peaks_;                   // per tile
+    std::vector<Peak> peaks_;  // per tile
     Correspondences correspondences_;
 };
 

@@ -80,8 +80,8 @@ RigidTransform fit_rigid_robust(const Correspondences& c, const cv::Point2d& cen
         for (std::size_t k = 0; k < n; ++k) residuals[k] = map.residual(c, at(k));
         // 1.4826 * MAD estimates sigma for Gaussian residuals; 4.685 sigma is
         // Tukey's cut-off for 95% efficiency.
-        const double sigma =
-            std::clamp(1.4826 * median_of(residuals), min_scale_px, std::max(min_scale_px, max_scale_px));
+        const double sigma = std::clamp(1.4826 * median_of(residuals), min_scale_px,
+                                        std::max(min_scale_px, max_scale_px));
         const double cutoff = 4.685 * sigma;
         double total = 0;
         for (std::size_t k = 0; k < n; ++k) {

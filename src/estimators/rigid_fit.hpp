@@ -16,7 +16,10 @@ struct Correspondences {
     std::vector<cv::Point2d> flows;
 
     std::size_t size() const { return points.size(); }
-    void clear() { points.clear(); flows.clear(); }
+    void clear() {
+        points.clear();
+        flows.clear();
+    }
 };
 
 /// Weighted least-squares rigid transform about `centre` mapping p_i to
@@ -52,7 +55,8 @@ public:
     /// apply(t, p, centre)
     cv::Point2d operator()(const cv::Point2d& p) const {
         const cv::Point2d d = p - centre_;
-        return {cs_ * d.x - sn_ * d.y + centre_.x + t_.dx_px, sn_ * d.x + cs_ * d.y + centre_.y + t_.dy_px};
+        return {cs_ * d.x - sn_ * d.y + centre_.x + t_.dx_px,
+                sn_ * d.x + cs_ * d.y + centre_.y + t_.dy_px};
     }
     /// rigid_residual(c, i, t, centre)
     double residual(const Correspondences& c, int i) const;

@@ -70,8 +70,8 @@ RigidTransform denormalised(const RigidTransform& t, cv::Size size) {
 TransformWriter::TransformWriter(const std::string& path) : path_(path) {
     out_.open(path, std::ios::out | std::ios::trunc);
     if (!out_)
-        throw TransformFileError("cannot create transform file '" + path + "': " + std::strerror(errno),
-                                 true);
+        throw TransformFileError(
+            "cannot create transform file '" + path + "': " + std::strerror(errno), true);
 }
 
 void TransformWriter::write(const FrameResult& r) {
@@ -99,16 +99,15 @@ void TransformWriter::write(const FrameResult& r) {
 TransformLog TransformLog::read(const std::string& path) {
     std::ifstream in(path);
     if (!in)
-        throw TransformFileError("cannot open transform file '" + path + "': " + std::strerror(errno),
-                                 false);
+        throw TransformFileError(
+            "cannot open transform file '" + path + "': " + std::strerror(errno), false);
     TransformLog log;
     std::string line;
     int number = 0;
     bool magic = false, columns = false;
     auto bad = [&](const std::string& why) {
-        return TransformFileError("transform file '" + path + "' line " + std::to_string(number) + ": " +
-                                      why,
-                                  false);
+        return TransformFileError(
+            "transform file '" + path + "' line " + std::to_string(number) + ": " + why, false);
     };
     while (std::getline(in, line)) {
         ++number;
@@ -122,7 +121,8 @@ TransformLog TransformLog::read(const std::string& path) {
             }
             continue;
         }
-        if (!magic) throw bad("not a disstab transform v1 file (no '# disstab transform v1 WxH' line)");
+        if (!magic)
+            throw bad("not a disstab transform v1 file (no '# disstab transform v1 WxH' line)");
         if (!columns) {
             if (line.rfind("pts_ns,", 0) != 0) throw bad("no column header");
             columns = true;

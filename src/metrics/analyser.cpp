@@ -29,10 +29,14 @@ std::optional<double> min_of(const std::vector<double>& v) {
 
 const char* truth_source_name(TruthSource s) {
     switch (s) {
-    case TruthSource::Clean: return "clean";
-    case TruthSource::TruthAndMotion: return "truth+motion";
-    case TruthSource::TruthAndInput: return "truth+input";
-    case TruthSource::None: break;
+        case TruthSource::Clean:
+            return "clean";
+        case TruthSource::TruthAndMotion:
+            return "truth+motion";
+        case TruthSource::TruthAndInput:
+            return "truth+input";
+        case TruthSource::None:
+            break;
     }
     return "none";
 }
@@ -126,10 +130,11 @@ Report Analyser::finish(const std::vector<TruthRow>* truth,
     const int work_width = options_.features.work_width;
     const double work_scale =
         output_size_.width > work_width ? double(work_width) / output_size_.width : 1.0;
-    rep.stability = stability_score(rep.path, options_.low_bins, still_floor(output_size_, work_scale));
+    rep.stability =
+        stability_score(rep.path, options_.low_bins, still_floor(output_size_, work_scale));
     if (!rep.stability)
-        rep.notes.push_back("stability: needs at least " + std::to_string(2 * (options_.low_bins + 1)) +
-                            " frames");
+        rep.notes.push_back("stability: needs at least " +
+                            std::to_string(2 * (options_.low_bins + 1)) + " frames");
     if (auto j = high_pass_corner_rms(rep.path, output_size_, options_.jitter_radius)) {
         rep.residual_jitter_px = j->rms_px;
         rep.residual_jitter_per_frame = j->per_frame_px;
@@ -166,10 +171,12 @@ Report Analyser::finish(const std::vector<TruthRow>* truth,
     if (rep.input_frames == 0)
         rep.notes.push_back("cropping, distortion, itf_gain: need --input");
     else if (crops.empty())
-        rep.notes.push_back("cropping, distortion: no input frame could be registered on its output frame");
+        rep.notes.push_back(
+            "cropping, distortion: no input frame could be registered on its output frame");
     if (rep.input_output_failures > 0 && !crops.empty())
-        rep.notes.push_back(std::to_string(rep.input_output_failures) +
-                            " frame(s) without an input->output homography: left out of cropping/distortion");
+        rep.notes.push_back(
+            std::to_string(rep.input_output_failures) +
+            " frame(s) without an input->output homography: left out of cropping/distortion");
     rep.itf_db = mean_of(psnr_out);
     rep.itf_input_db = mean_of(psnr_in);
     if (rep.itf_db && rep.itf_input_db) rep.itf_gain_db = *rep.itf_db - *rep.itf_input_db;
@@ -218,7 +225,8 @@ Report Analyser::finish(const std::vector<TruthRow>* truth,
             truth_size = clean_size_;
             rep.truth_source = TruthSource::Clean;
         } else {
-            rep.notes.push_back("clean: fewer than half of the output frames registered on the clean frames");
+            rep.notes.push_back(
+                "clean: fewer than half of the output frames registered on the clean frames");
         }
     } else if (rep.clean_frames > 0) {
         rep.notes.push_back("clean: the clean video is shorter than the output; not used");
@@ -239,8 +247,9 @@ Report Analyser::finish(const std::vector<TruthRow>* truth,
             if (!shown.empty()) rep.truth_source = TruthSource::TruthAndInput;
         }
         if (count < n)
-            rep.notes.push_back("truth CSV has fewer rows than the output has frames; truth metrics over " +
-                                std::to_string(count) + " frames");
+            rep.notes.push_back(
+                "truth CSV has fewer rows than the output has frames; truth metrics over " +
+                std::to_string(count) + " frames");
     }
     if (!shown.empty()) {
         if (auto j = high_pass_corner_rms(shown, truth_size, options_.jitter_radius)) {

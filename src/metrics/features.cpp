@@ -58,7 +58,9 @@ cv::Mat border_mask(const cv::Mat& grey) {
 
 }  // namespace
 
-const char* detector_name(Detector d) { return d == Detector::Orb ? "orb" : "sift"; }
+const char* detector_name(Detector d) {
+    return d == Detector::Orb ? "orb" : "sift";
+}
 
 Detector parse_detector(const std::string& name) {
     std::string n = name;
@@ -79,7 +81,8 @@ FeatureMatcher::FeatureMatcher(const FeatureOptions& options) : options_(options
     if (options_.min_matches < 4) options_.min_matches = 4;
     if (options_.min_inliers < 4) options_.min_inliers = 4;
     if (options_.motion_models < 1) options_.motion_models = 1;
-    if (options_.detector == Detector::Orb && options_.max_features <= 0) options_.max_features = 2000;
+    if (options_.detector == Detector::Orb && options_.max_features <= 0)
+        options_.max_features = 2000;
     const bool spread = options_.max_features > 0 && options_.grid_cols * options_.grid_rows > 1;
     if (options_.detector == Detector::Sift) {
         // Spread: the strongest kCandidatesPerKept x budget are candidates, the grid picks.
@@ -400,7 +403,8 @@ Fit FeatureMatcher::motion(const FrameFeatures& from, const FrameFeatures& to,
     cv::Matx33d h = models[chosen];
     for (int pass = 0; pass < 2; ++pass) {
         cv::Matx33d refit;
-        if (int(idx.size()) < options_.min_inliers || !fit_similarity_ls(src, dst, idx, refit)) break;
+        if (int(idx.size()) < options_.min_inliers || !fit_similarity_ls(src, dst, idx, refit))
+            break;
         h = refit;
         std::vector<double> r;
         r.reserve(idx.size());

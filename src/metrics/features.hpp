@@ -23,28 +23,28 @@ Detector parse_detector(const std::string& name);
 
 struct FeatureOptions {
     Detector detector = Detector::Sift;
-    int work_width = 640;        ///< frames wider than this are downscaled for detection
-    int max_features = 1000;     ///< keypoints kept per frame (0: all, SIFT only)
+    int work_width = 640;     ///< frames wider than this are downscaled for detection
+    int max_features = 1000;  ///< keypoints kept per frame (0: all, SIFT only)
     /// Keypoints are spread over a grid_cols x grid_rows grid of the frame:
     /// each cell first keeps its strongest max_features / cells keypoints,
     /// the rest of the budget goes to the strongest remaining ones. 1x1: the
     /// strongest overall (a textured object would take most of the budget).
     int grid_cols = 8, grid_rows = 6;
-    double ratio = 0.7;          ///< Lowe ratio: best distance < ratio * second best
-    double ransac_px = 5.0;      ///< homography RANSAC threshold (DIFRINT's), working pixels
-    double motion_ransac_px = 2.0;  ///< camera-motion similarity RANSAC threshold, working pixels
-    int motion_models = 4;       ///< candidate motions tried per pair (dominant one kept)
-    int min_matches = 10;        ///< fewer ratio-test matches: no fit
-    int min_inliers = 8;         ///< fewer RANSAC inliers: no fit
+    double ratio = 0.7;              ///< Lowe ratio: best distance < ratio * second best
+    double ransac_px = 5.0;          ///< homography RANSAC threshold (DIFRINT's), working pixels
+    double motion_ransac_px = 2.0;   ///< camera-motion similarity RANSAC threshold, working pixels
+    int motion_models = 4;           ///< candidate motions tried per pair (dominant one kept)
+    int min_matches = 10;            ///< fewer ratio-test matches: no fit
+    int min_inliers = 8;             ///< fewer RANSAC inliers: no fit
     bool mask_black_borders = true;  ///< no keypoints on or near flat black areas (warp borders)
 };
 
 /// Keypoints of one frame, in full-resolution pixel coordinates.
 struct FrameFeatures {
-    cv::Size size;               ///< full-resolution frame size
-    double scale = 1.0;          ///< working resolution / full resolution
+    cv::Size size;       ///< full-resolution frame size
+    double scale = 1.0;  ///< working resolution / full resolution
     std::vector<cv::Point2f> points;
-    cv::Mat descriptors;         ///< one row per point
+    cv::Mat descriptors;  ///< one row per point
 };
 
 /// A fitted transform from one frame to another (full-resolution pixels).

@@ -42,27 +42,36 @@ cv::Mat to_grey(const cv::Mat& frame) {
     if (frame.depth() != CV_8U) {
         double scale = 1.0;
         switch (frame.depth()) {
-        case CV_16U: scale = 255.0 / 65535.0; break;
-        case CV_16S: scale = 255.0 / 32767.0; break;
-        case CV_32F:
-        case CV_64F: scale = 255.0; break;  // floats in 0..1
-        default: break;
+            case CV_16U:
+                scale = 255.0 / 65535.0;
+                break;
+            case CV_16S:
+                scale = 255.0 / 32767.0;
+                break;
+            case CV_32F:
+            case CV_64F:
+                scale = 255.0;
+                break;  // floats in 0..1
+            default:
+                break;
         }
         frame.convertTo(eight, CV_MAKETYPE(CV_8U, frame.channels()), scale);
     }
     switch (eight.channels()) {
-    case 1: return eight;
-    case 3: {
-        cv::Mat g;
-        cv::cvtColor(eight, g, cv::COLOR_BGR2GRAY);
-        return g;
-    }
-    case 4: {
-        cv::Mat g;
-        cv::cvtColor(eight, g, cv::COLOR_BGRA2GRAY);
-        return g;
-    }
-    default: throw std::invalid_argument("to_grey: unsupported number of channels");
+        case 1:
+            return eight;
+        case 3: {
+            cv::Mat g;
+            cv::cvtColor(eight, g, cv::COLOR_BGR2GRAY);
+            return g;
+        }
+        case 4: {
+            cv::Mat g;
+            cv::cvtColor(eight, g, cv::COLOR_BGRA2GRAY);
+            return g;
+        }
+        default:
+            throw std::invalid_argument("to_grey: unsupported number of channels");
     }
 }
 

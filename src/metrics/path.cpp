@@ -46,8 +46,8 @@ cv::Point2d window_mean(const Track& track, int i, int radius) {
 
 // Filtered displacement of every corner at every frame with a full window:
 // high-pass (track minus moving average) or low-pass (the moving average).
-std::optional<CornerRms> corner_rms(const std::vector<cv::Matx33d>& path, cv::Size size,
-                                    int radius, bool high_pass, bool remove_mean) {
+std::optional<CornerRms> corner_rms(const std::vector<cv::Matx33d>& path, cv::Size size, int radius,
+                                    bool high_pass, bool remove_mean) {
     const int n = int(path.size());
     if (n < 5 || radius < 1) return std::nullopt;
     if (n < 2 * radius + 1) radius = (n - 1) / 4;

@@ -68,7 +68,7 @@ cv::Point2d map_point(const cv::Matx33d& h, const cv::Point2d& p);
 /// (NaN for frames outside the filter window).
 struct CornerRms {
     double rms_px = 0.0;
-    int radius = 0;                  ///< the half window used
+    int radius = 0;  ///< the half window used
     std::vector<double> per_frame_px;
     int frames_used = 0;
 };

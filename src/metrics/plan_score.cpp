@@ -18,12 +18,15 @@ double kept_fraction(const Pose& correction, cv::Size size) {
     const double by = -sn * correction.x_px + cs * correction.y_px;
     double s = 1.0;
     auto bound = [&s](double v, double b, double half) {
-        if (v > 0) s = std::min(s, (half + b) / v);
-        else if (v < 0) s = std::min(s, (half - b) / -v);
-        else if (std::abs(b) > half) s = 0.0;
+        if (v > 0)
+            s = std::min(s, (half + b) / v);
+        else if (v < 0)
+            s = std::min(s, (half - b) / -v);
+        else if (std::abs(b) > half)
+            s = 0.0;
     };
-    for (const cv::Point2d u : {cv::Point2d(-hw, -hh), cv::Point2d(hw, -hh), cv::Point2d(hw, hh),
-                                cv::Point2d(-hw, hh)}) {
+    for (const cv::Point2d u :
+         {cv::Point2d(-hw, -hh), cv::Point2d(hw, -hh), cv::Point2d(hw, hh), cv::Point2d(-hw, hh)}) {
         bound(cs * u.x + sn * u.y, bx, hw);
         bound(-sn * u.x + cs * u.y, by, hh);
     }
@@ -40,8 +43,8 @@ std::vector<double> corner_acceleration(const std::vector<cv::Matx33d>& maps, cv
     for (std::size_t t = 1; t + 1 < maps.size(); ++t) {
         double ss = 0.0;
         for (const auto& c : corners) {
-            const cv::Point2d a = map_point(maps[t + 1], c) - 2.0 * map_point(maps[t], c) +
-                                  map_point(maps[t - 1], c);
+            const cv::Point2d a =
+                map_point(maps[t + 1], c) - 2.0 * map_point(maps[t], c) + map_point(maps[t - 1], c);
             ss += a.dot(a);
         }
         out.push_back(std::sqrt(ss / 4.0));

@@ -18,31 +18,45 @@ std::string number(double v) {
     return buf;
 }
 
-std::string number(const std::optional<double>& v) { return v ? number(*v) : "null"; }
+std::string number(const std::optional<double>& v) {
+    return v ? number(*v) : "null";
+}
 
 std::string quoted(const std::string& s) {
     std::string out = "\"";
     for (unsigned char c : s) {
         switch (c) {
-        case '"': out += "\\\""; break;
-        case '\\': out += "\\\\"; break;
-        case '\n': out += "\\n"; break;
-        case '\t': out += "\\t"; break;
-        case '\r': out += "\\r"; break;
-        default:
-            if (c < 0x20) {
-                char buf[8];
-                std::snprintf(buf, sizeof buf, "\\u%04x", c);
-                out += buf;
-            } else {
-                out += char(c);
-            }
+            case '"':
+                out += "\\\"";
+                break;
+            case '\\':
+                out += "\\\\";
+                break;
+            case '\n':
+                out += "\\n";
+                break;
+            case '\t':
+                out += "\\t";
+                break;
+            case '\r':
+                out += "\\r";
+                break;
+            default:
+                if (c < 0x20) {
+                    char buf[8];
+                    std::snprintf(buf, sizeof buf, "\\u%04x", c);
+                    out += buf;
+                } else {
+                    out += char(c);
+                }
         }
     }
     return out + "\"";
 }
 
-std::string path_or_null(const std::string& s) { return s.empty() ? "null" : quoted(s); }
+std::string path_or_null(const std::string& s) {
+    return s.empty() ? "null" : quoted(s);
+}
 
 std::string size_or_null(cv::Size s) {
     if (s.empty()) return "null";
@@ -152,8 +166,7 @@ std::string to_json(const Report& r, const RunInfo& info) {
     f.add("clean", std::to_string(r.clean_failures));
     o.add("failures", f.str());
     std::string notes = "[";
-    for (std::size_t i = 0; i < r.notes.size(); ++i)
-        notes += (i ? ", " : "") + quoted(r.notes[i]);
+    for (std::size_t i = 0; i < r.notes.size(); ++i) notes += (i ? ", " : "") + quoted(r.notes[i]);
     o.add("notes", notes + "]");
     o.add("elapsed_s", number(info.elapsed_s));
     return o.str() + "\n";

@@ -14,8 +14,12 @@ namespace disstab::metrics {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-double rad(double deg) { return deg * kPi / 180.0; }
-double deg(double r) { return r * 180.0 / kPi; }
+double rad(double deg) {
+    return deg * kPi / 180.0;
+}
+double deg(double r) {
+    return r * 180.0 / kPi;
+}
 
 std::string trim(const std::string& s) {
     const auto b = s.find_first_not_of(" \t\r\n");
@@ -52,7 +56,8 @@ public:
 
     void require(const std::vector<std::string>& names) const {
         for (const auto& n : names)
-            if (!has(n)) throw std::runtime_error(source_ + ": no column '" + n + "' in the header");
+            if (!has(n))
+                throw std::runtime_error(source_ + ": no column '" + n + "' in the header");
     }
 
     bool next() {
@@ -74,7 +79,8 @@ public:
             if (optional) return std::numeric_limits<double>::quiet_NaN();
             throw std::runtime_error(source_ + ": no column '" + name + "'");
         }
-        const std::string cell = it->second < int(cells_.size()) ? cells_[it->second] : std::string();
+        const std::string cell =
+            it->second < int(cells_.size()) ? cells_[it->second] : std::string();
         if (cell.empty()) {
             if (optional) return std::numeric_limits<double>::quiet_NaN();
             throw std::runtime_error(where() + ": empty '" + name + "'");
@@ -206,9 +212,9 @@ std::optional<EstimationError> estimation_error(const std::vector<TruthRow>& tru
     return e;
 }
 
-std::vector<cv::Matx33d> output_vs_intended(const std::vector<TruthRow>& truth,
-                                            const std::vector<std::optional<cv::Matx33d>>& input_to_output,
-                                            cv::Size frame_size) {
+std::vector<cv::Matx33d> output_vs_intended(
+    const std::vector<TruthRow>& truth,
+    const std::vector<std::optional<cv::Matx33d>>& input_to_output, cv::Size frame_size) {
     const int count = int(input_to_output.size());
     if (count == 0 || int(truth.size()) < count) return {};
     // Fill the gaps: the nearest earlier matrix, the first one at the start.
@@ -232,8 +238,8 @@ std::vector<cv::Matx33d> output_vs_intended(const std::vector<TruthRow>& truth,
     return out;
 }
 
-std::vector<std::optional<cv::Matx33d>> corrections_as_matrices(const std::vector<MotionRow>& motion,
-                                                                int count, cv::Size frame_size) {
+std::vector<std::optional<cv::Matx33d>> corrections_as_matrices(
+    const std::vector<MotionRow>& motion, int count, cv::Size frame_size) {
     std::vector<std::optional<cv::Matx33d>> out(std::max(0, count));
     const cv::Point2d c = pixel_centre(frame_size);
     for (const auto& m : motion)

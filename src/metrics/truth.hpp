@@ -64,7 +64,7 @@ struct EstimationError {
     double translation_rms_px = 0.0;  ///< sqrt(mean((dx-tx)^2 + (dy-ty)^2))
     double rotation_rms_deg = 0.0;    ///< sqrt(mean((dtheta-ttheta)^2))
     int frames = 0;
-    std::vector<double> per_frame_px;   ///< indexed by frame number, NaN where not compared
+    std::vector<double> per_frame_px;  ///< indexed by frame number, NaN where not compared
     std::vector<double> per_frame_deg;
 };
 std::optional<EstimationError> estimation_error(const std::vector<TruthRow>& truth,
@@ -76,13 +76,13 @@ std::optional<EstimationError> estimation_error(const std::vector<TruthRow>& tru
 /// homography). Frames whose M_t is missing reuse the nearest earlier one
 /// (the first available one at the start). Empty when `truth` has fewer than
 /// `count` rows or no M_t is available. Frame t is truth[t] (rows in order).
-std::vector<cv::Matx33d> output_vs_intended(const std::vector<TruthRow>& truth,
-                                            const std::vector<std::optional<cv::Matx33d>>& input_to_output,
-                                            cv::Size frame_size);
+std::vector<cv::Matx33d> output_vs_intended(
+    const std::vector<TruthRow>& truth,
+    const std::vector<std::optional<cv::Matx33d>>& input_to_output, cv::Size frame_size);
 
 /// The corrections of motion.csv as input -> output matrices for frames
 /// 0..count-1 (missing rows or columns: empty entries).
-std::vector<std::optional<cv::Matx33d>> corrections_as_matrices(const std::vector<MotionRow>& motion,
-                                                                int count, cv::Size frame_size);
+std::vector<std::optional<cv::Matx33d>> corrections_as_matrices(
+    const std::vector<MotionRow>& motion, int count, cv::Size frame_size);
 
 }  // namespace disstab::metrics

@@ -15,7 +15,8 @@ class Reader {
 public:
     Reader(const std::string& path, const char* role) {
         if (!std::ifstream(path).good())
-            throw InputError(std::string(role) + " video '" + path + "': no such file or not readable");
+            throw InputError(std::string(role) + " video '" + path +
+                             "': no such file or not readable");
         // FFmpeg reads every common container and fails quietly; OpenCV's
         // own MJPEG reader is the fallback. Other backends (GStreamer) only
         // when OpenCV has no FFmpeg: they report a bad file noisily.
@@ -77,7 +78,8 @@ Report analyse_files(const VideoJob& job) {
         cv::Mat in, cl;
         if (job.side_by_side) {
             if (out.cols < 2 * 16)
-                throw InputError("output video '" + job.output + "': too narrow for --side-by-side");
+                throw InputError("output video '" + job.output +
+                                 "': too narrow for --side-by-side");
             const int half = out.cols / 2;
             if (!input) in = out(cv::Rect(0, 0, half, out.rows)).clone();
             out = out(cv::Rect(out.cols - half, 0, half, out.rows)).clone();
@@ -93,7 +95,8 @@ Report analyse_files(const VideoJob& job) {
         try {
             analyser.push(out, in, cl);
         } catch (const std::invalid_argument& e) {
-            throw InputError(std::string("frame ") + std::to_string(analyser.frames()) + ": " + e.what());
+            throw InputError(std::string("frame ") + std::to_string(analyser.frames()) + ": " +
+                             e.what());
         }
         if (job.progress && analyser.frames() % 25 == 0) job.progress(analyser.frames());
     }

@@ -18,12 +18,12 @@ public:
 };
 
 struct VideoJob {
-    std::string output;           ///< required: the stabilized video
-    std::string input;            ///< the unstabilized video, frame-aligned with output
-    std::string clean;            ///< an unshaken render at the intended poses
-    std::string truth;            ///< disstab-make-sample truth CSV
-    std::string motion;           ///< disstab-demo motion CSV
-    int max_frames = 0;           ///< 0: all frames
+    std::string output;  ///< required: the stabilized video
+    std::string input;   ///< the unstabilized video, frame-aligned with output
+    std::string clean;   ///< an unshaken render at the intended poses
+    std::string truth;   ///< disstab-make-sample truth CSV
+    std::string motion;  ///< disstab-demo motion CSV
+    int max_frames = 0;  ///< 0: all frames
     /// The output video is disstab-demo's side-by-side comparison: input on
     /// the left half, stabilized on the right half. The right half is the
     /// output; the left half is the input unless `input` is given.

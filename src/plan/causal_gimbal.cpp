@@ -8,7 +8,8 @@ namespace disstab {
 
 CausalGimbal::CausalGimbal(const PlannerOptions& options, double crop_budget)
     : options_(options), crop_budget_(crop_budget) {
-    if (!(options_.causal_sigma_frames > 0)) throw std::invalid_argument("causal sigma must be positive");
+    if (!(options_.causal_sigma_frames > 0))
+        throw std::invalid_argument("causal sigma must be positive");
 }
 
 void CausalGimbal::set_frame_size(cv::Size size) {

@@ -27,7 +27,8 @@ ConstrainedPlanner::ConstrainedPlanner(const PlannerOptions& options, double cro
       crop_budget_(crop_budget),
       lookahead_(lookahead_frames) {
     if (lookahead_ < 0) throw std::invalid_argument("look-ahead must not be negative");
-    if (!(options_.follow_weight > 0)) throw std::invalid_argument("planner follow weight must be positive");
+    if (!(options_.follow_weight > 0))
+        throw std::invalid_argument("planner follow weight must be positive");
 }
 
 void ConstrainedPlanner::set_frame_size(cv::Size size) {
@@ -90,9 +91,11 @@ std::vector<RigidTransform> ConstrainedPlanner::predicted(int count) const {
 // starts that much later.
 void ConstrainedPlanner::shift_warm_start(std::size_t count) {
     for (auto& w : warm_) {
-        w.path.erase(w.path.begin(), w.path.begin() + std::ptrdiff_t(std::min(count, w.path.size())));
-        w.multiplier.erase(w.multiplier.begin(),
-                           w.multiplier.begin() + std::ptrdiff_t(std::min(count, w.multiplier.size())));
+        w.path.erase(w.path.begin(),
+                     w.path.begin() + std::ptrdiff_t(std::min(count, w.path.size())));
+        w.multiplier.erase(
+            w.multiplier.begin(),
+            w.multiplier.begin() + std::ptrdiff_t(std::min(count, w.multiplier.size())));
     }
 }
 
@@ -111,7 +114,8 @@ void ConstrainedPlanner::commit_first() {
         raw.push_back(p);
         keep.push_back(std::clamp(options_.prediction_keep, 0.01, 1.0));
     }
-    const std::vector<RigidTransform> plan = plan_window(raw, keep, PlanHistory{}, options_, budget_, &warm_);
+    const std::vector<RigidTransform> plan =
+        plan_window(raw, keep, PlanHistory{}, options_, budget_, &warm_);
     const RigidTransform committed = plan[past_.size()];
     ready_.push_back(committed);
     past_.push_back(pending_.front());
@@ -128,8 +132,8 @@ void ConstrainedPlanner::drain() {
     if (pending_.empty()) return;
     std::vector<RigidTransform> raw(past_.begin(), past_.end());
     raw.insert(raw.end(), pending_.begin(), pending_.end());
-    const std::vector<RigidTransform> plan =
-        plan_window(raw, std::vector<double>(raw.size(), 1.0), PlanHistory{}, options_, budget_, &warm_);
+    const std::vector<RigidTransform> plan = plan_window(raw, std::vector<double>(raw.size(), 1.0),
+                                                         PlanHistory{}, options_, budget_, &warm_);
     for (std::size_t k = past_.size(); k < plan.size(); ++k) {
         ready_.push_back(plan[k]);
         past_.push_back(pending_.front());

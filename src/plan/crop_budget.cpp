@@ -7,7 +7,8 @@ namespace disstab {
 
 CropBudget CropBudget::for_frame(double fraction, cv::Size size) {
     CropBudget b;
-    const double ex = std::max(0.0, (size.width - 1) * 0.5), ey = std::max(0.0, (size.height - 1) * 0.5);
+    const double ex = std::max(0.0, (size.width - 1) * 0.5),
+                 ey = std::max(0.0, (size.height - 1) * 0.5);
     if (!(fraction > 0.0) || !(ex > 0 && ey > 0)) return b;  // no budget, or no frame size yet
     const double f = std::min(fraction, 0.9);
     b.limited = true;

@@ -62,7 +62,8 @@ void build(const PathProblem& pb, Banded& h, std::vector<double>& g) {
                 for (int l = i; l <= order; ++l) {
                     const int m = k - order + l;
                     if (m < 0) continue;
-                    h.a[std::size_t(m - j)][std::size_t(j)] += w[order] * c[std::size_t(i)] * c[std::size_t(l)];
+                    h.a[std::size_t(m - j)][std::size_t(j)] +=
+                        w[order] * c[std::size_t(i)] * c[std::size_t(l)];
                 }
             }
         }
@@ -93,12 +94,14 @@ bool solve_free(const Banded& h, const std::vector<int>& free, std::vector<doubl
     }
     for (int i = 0; i < m; ++i) {  // L y = rhs
         double s = rhs[std::size_t(i)];
-        for (int d = 1; d <= kBand && i - d >= 0; ++d) s -= l[std::size_t(d)][std::size_t(i)] * rhs[std::size_t(i - d)];
+        for (int d = 1; d <= kBand && i - d >= 0; ++d)
+            s -= l[std::size_t(d)][std::size_t(i)] * rhs[std::size_t(i - d)];
         rhs[std::size_t(i)] = s / l[0][std::size_t(i)];
     }
     for (int i = m - 1; i >= 0; --i) {  // L' x = y
         double s = rhs[std::size_t(i)];
-        for (int d = 1; d <= kBand && i + d < m; ++d) s -= l[std::size_t(d)][std::size_t(i + d)] * rhs[std::size_t(i + d)];
+        for (int d = 1; d <= kBand && i + d < m; ++d)
+            s -= l[std::size_t(d)][std::size_t(i + d)] * rhs[std::size_t(i + d)];
         rhs[std::size_t(i)] = s / l[0][std::size_t(i)];
     }
     return true;
@@ -110,7 +113,8 @@ PathSolution solve_path(const PathProblem& pb, const PathSolution* warm) {
     const int n = int(pb.ref.size());
     if (pb.lo.size() != pb.ref.size() || pb.hi.size() != pb.ref.size())
         throw std::invalid_argument("solve_path: ref, lo and hi differ in size");
-    if (!(pb.weights.follow > 0)) throw std::invalid_argument("solve_path: follow weight must be positive");
+    if (!(pb.weights.follow > 0))
+        throw std::invalid_argument("solve_path: follow weight must be positive");
     PathSolution s;
     if (n == 0) return s;
     Banded h(n);
@@ -123,7 +127,8 @@ PathSolution solve_path(const PathProblem& pb, const PathSolution* warm) {
     for (int k = 0; k < n; ++k) {
         const bool have = warm && std::size_t(k) < warm->path.size();
         x[std::size_t(k)] = have ? warm->path[std::size_t(k)] : pb.ref[std::size_t(k)];
-        if (warm && std::size_t(k) < warm->multiplier.size()) lambda[std::size_t(k)] = warm->multiplier[std::size_t(k)];
+        if (warm && std::size_t(k) < warm->multiplier.size())
+            lambda[std::size_t(k)] = warm->multiplier[std::size_t(k)];
     }
     double c = 0.0;  // the PDAS constant: the scale of H
     for (int k = 0; k < n; ++k) c = std::max(c, h.a[0][std::size_t(k)]);
@@ -142,9 +147,12 @@ PathSolution solve_path(const PathProblem& pb, const PathSolution* warm) {
         double worst_violation = 0.0;
         for (int k = 0; k < n; ++k) {
             const std::size_t i = std::size_t(k);
-            if (lambda[i] + c * (x[i] - pb.hi[i]) > 0) next[i] = 1;
-            else if (lambda[i] + c * (x[i] - pb.lo[i]) < 0) next[i] = -1;
-            else next[i] = 0;
+            if (lambda[i] + c * (x[i] - pb.hi[i]) > 0)
+                next[i] = 1;
+            else if (lambda[i] + c * (x[i] - pb.lo[i]) < 0)
+                next[i] = -1;
+            else
+                next[i] = 0;
             if (next[i] != state[i]) {
                 const double v = state[i] == 0 ? std::max(x[i] - pb.hi[i], pb.lo[i] - x[i]) * c
                                                : std::fabs(lambda[i]);
@@ -165,9 +173,12 @@ PathSolution solve_path(const PathProblem& pb, const PathSolution* warm) {
         free.clear();
         for (int k = 0; k < n; ++k) {
             const std::size_t i = std::size_t(k);
-            if (state[i] == 1) x[i] = pb.hi[i];
-            else if (state[i] == -1) x[i] = pb.lo[i];
-            else free.push_back(k);
+            if (state[i] == 1)
+                x[i] = pb.hi[i];
+            else if (state[i] == -1)
+                x[i] = pb.lo[i];
+            else
+                free.push_back(k);
         }
         rhs.assign(free.size(), 0.0);
         for (std::size_t a = 0; a < free.size(); ++a) {
@@ -187,12 +198,14 @@ PathSolution solve_path(const PathProblem& pb, const PathSolution* warm) {
                 continue;
             }
             double hx = g[i];
-            for (int j = std::max(0, k - kBand); j <= std::min(n - 1, k + kBand); ++j) hx += h.at(k, j) * x[std::size_t(j)];
+            for (int j = std::max(0, k - kBand); j <= std::min(n - 1, k + kBand); ++j)
+                hx += h.at(k, j) * x[std::size_t(j)];
             lambda[i] = -hx;
         }
     }
     for (int k = 0; k < n; ++k)
-        x[std::size_t(k)] = std::clamp(x[std::size_t(k)], pb.lo[std::size_t(k)], pb.hi[std::size_t(k)]);
+        x[std::size_t(k)] =
+            std::clamp(x[std::size_t(k)], pb.lo[std::size_t(k)], pb.hi[std::size_t(k)]);
     s.path = std::move(x);
     s.multiplier = std::move(lambda);
     return s;

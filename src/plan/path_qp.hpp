@@ -29,7 +29,7 @@
 namespace disstab {
 
 struct PathWeights {
-    double follow = 1.0;        ///< > 0: pull towards ref (keeps the problem strictly convex)
+    double follow = 1.0;  ///< > 0: pull towards ref (keeps the problem strictly convex)
     double velocity = 0.0;
     double acceleration = 0.0;
     double jerk = 0.0;
@@ -37,7 +37,7 @@ struct PathWeights {
 
 struct PathProblem {
     std::vector<double> ref, lo, hi;  ///< size n each; lo <= hi
-    std::vector<double> history;      ///< committed values before p_0, oldest first (at most 3 used)
+    std::vector<double> history;  ///< committed values before p_0, oldest first (at most 3 used)
     PathWeights weights;
 };
 

@@ -2,7 +2,8 @@
 
 namespace disstab {
 
-SmoothedPlan::SmoothedPlan(std::unique_ptr<TrajectorySmoother> rigid, std::unique_ptr<ZoomSmoother> zoom)
+SmoothedPlan::SmoothedPlan(std::unique_ptr<TrajectorySmoother> rigid,
+                           std::unique_ptr<ZoomSmoother> zoom)
     : rigid_(std::move(rigid)), zoom_(std::move(zoom)) {}
 
 void SmoothedPlan::push(const ZoomedTransform& raw_path, cv::Size size) {

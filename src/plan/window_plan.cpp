@@ -8,7 +8,8 @@ void PlanHistory::add(const RigidTransform& c) {
     const double v[3] = {c.angle_rad, c.dx_px, c.dy_px};
     for (int i = 0; i < 3; ++i) {
         values[std::size_t(i)].push_back(v[i]);
-        if (values[std::size_t(i)].size() > 3) values[std::size_t(i)].erase(values[std::size_t(i)].begin());
+        if (values[std::size_t(i)].size() > 3)
+            values[std::size_t(i)].erase(values[std::size_t(i)].begin());
     }
 }
 
@@ -26,9 +27,9 @@ PathWeights path_weights(const PlannerOptions& o) {
 }
 
 std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
-                                      const std::vector<double>& keep, const PlanHistory& history,
-                                      const PlannerOptions& options, const CropBudget& budget,
-                                      std::array<PathSolution, 3>* warm) {
+                                        const std::vector<double>& keep, const PlanHistory& history,
+                                        const PlannerOptions& options, const CropBudget& budget,
+                                        std::array<PathSolution, 3>* warm) {
     const std::size_t n = raw.size();
     std::vector<RigidTransform> out(n);
     if (n == 0) return out;
@@ -47,7 +48,8 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
 
     // The angle: within its share of the budget around the raw angle.
     const double max_angle =
-        budget.limited ? std::clamp(options.angle_share, 0.0, 1.0) * budget.max_angle_rad() : HUGE_VAL;
+        budget.limited ? std::clamp(options.angle_share, 0.0, 1.0) * budget.max_angle_rad()
+                       : HUGE_VAL;
     for (std::size_t k = 0; k < n; ++k) {
         const double half = max_angle * keep[k];
         pb.ref[k] = raw[k].angle_rad;
@@ -68,7 +70,8 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
         for (std::size_t k = 0; k < n; ++k) {
             const double a = angle[k] - raw[k].angle_rad;
             const double c = component == 1 ? centre[k].x : centre[k].y;
-            const double room = (component == 1 ? budget.room_x_px(a) : budget.room_y_px(a)) * keep[k];
+            const double room =
+                (component == 1 ? budget.room_x_px(a) : budget.room_y_px(a)) * keep[k];
             pb.ref[k] = c;
             pb.lo[k] = c - room;
             pb.hi[k] = c + room;
@@ -78,7 +81,8 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
     }
     for (std::size_t k = 0; k < n; ++k) {
         out[k].angle_rad = angle[k];
-        out[k] = within_budget(out[k], raw[k], budget);  // rounding only: the bounds already hold it
+        out[k] =
+            within_budget(out[k], raw[k], budget);  // rounding only: the bounds already hold it
     }
     return out;
 }

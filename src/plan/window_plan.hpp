@@ -30,8 +30,8 @@ PathWeights path_weights(const PlannerOptions& options);
 /// updated): the previous plans per component, aligned with raw[0].
 /// Every returned frame's correction is inside `budget` scaled by keep[k].
 std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
-                                      const std::vector<double>& keep, const PlanHistory& history,
-                                      const PlannerOptions& options, const CropBudget& budget,
-                                      std::array<PathSolution, 3>* warm = nullptr);
+                                        const std::vector<double>& keep, const PlanHistory& history,
+                                        const PlannerOptions& options, const CropBudget& budget,
+                                        std::array<PathSolution, 3>* warm = nullptr);
 
 }  // namespace disstab

@@ -17,9 +17,12 @@ namespace disstab {
 
 class ZoomSmoother {
 public:
-    explicit ZoomSmoother(std::unique_ptr<TrajectorySmoother> smoother) : smoother_(std::move(smoother)) {}
+    explicit ZoomSmoother(std::unique_ptr<TrajectorySmoother> smoother)
+        : smoother_(std::move(smoother)) {}
 
-    void push(double zoom, cv::Size size) { smoother_->push({std::log(zoom) * lever_px(size), 0, 0}); }
+    void push(double zoom, cv::Size size) {
+        smoother_->push({std::log(zoom) * lever_px(size), 0, 0});
+    }
     /// The smoothed zoom of the oldest pushed frame, of size `size`.
     std::optional<double> pop(cv::Size size) {
         const std::optional<RigidTransform> z = smoother_->pop_smoothed();

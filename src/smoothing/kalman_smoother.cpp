@@ -7,8 +7,12 @@ namespace disstab {
 
 namespace {
 
-cv::Vec2d vec(const cv::Mat& m) { return {m.at<double>(0), m.at<double>(1)}; }
-cv::Matx22d mat(const cv::Mat& m) { return cv::Matx22d(m); }
+cv::Vec2d vec(const cv::Mat& m) {
+    return {m.at<double>(0), m.at<double>(1)};
+}
+cv::Matx22d mat(const cv::Mat& m) {
+    return cv::Matx22d(m);
+}
 
 }  // namespace
 

@@ -42,7 +42,7 @@ private:
     std::array<cv::KalmanFilter, 3> filters_;
     bool started_ = false;
     bool draining_ = false;
-    std::deque<std::array<Step, 3>> steps_;  ///< frames not yet popped, oldest first
+    std::deque<std::array<Step, 3>> steps_;    ///< frames not yet popped, oldest first
     std::array<double, 3> innovation_mean_{};  ///< EMA of the innovations, per component
     std::array<double, 3> innovation_abs_{};   ///< EMA of their magnitude
 };

@@ -6,7 +6,8 @@
 namespace disstab {
 
 MovingAverageSmoother::MovingAverageSmoother(int lookahead_frames) : lookahead_(lookahead_frames) {
-    if (lookahead_ < 1) throw std::invalid_argument("moving average needs a look-ahead of at least 1");
+    if (lookahead_ < 1)
+        throw std::invalid_argument("moving average needs a look-ahead of at least 1");
 }
 
 void MovingAverageSmoother::reset() {

@@ -21,8 +21,7 @@ ShakeProfile make_profile(double jitter_px, double jitter_deg, double correlatio
     return p;
 }
 
-ShakeProfile with_whip(ShakeProfile p, int start, cv::Point2d px_per_frame,
-                              int frames, int ramp) {
+ShakeProfile with_whip(ShakeProfile p, int start, cv::Point2d px_per_frame, int frames, int ramp) {
     p.whip_start_frame = start;
     p.whip_px_per_frame = px_per_frame;
     p.whip_frames = frames;

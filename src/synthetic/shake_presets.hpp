@@ -61,6 +61,8 @@ ShakeProfile preset_profile(const ShakePreset& preset, int width, double fps, st
 void scale_to_width(ShakeProfile& profile, int width);
 
 /// disstab-shake's --seed -> ShakeProfile::seed.
-inline std::uint64_t profile_seed(std::uint64_t option_seed) { return option_seed * 7919 + 7; }
+inline std::uint64_t profile_seed(std::uint64_t option_seed) {
+    return option_seed * 7919 + 7;
+}
 
 }  // namespace disstab::synth

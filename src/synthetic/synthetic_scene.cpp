@@ -15,7 +15,8 @@ cv::Mat textured_image(cv::Size size, std::uint64_t seed) {
     const int cells[] = {64, 24, 8, 3};
     const float weights[] = {0.35f, 0.3f, 0.2f, 0.15f};
     for (int o = 0; o < 4; ++o) {
-        cv::Mat small(std::max(2, size.height / cells[o]), std::max(2, size.width / cells[o]), CV_32F);
+        cv::Mat small(std::max(2, size.height / cells[o]), std::max(2, size.width / cells[o]),
+                      CV_32F);
         rng.fill(small, cv::RNG::UNIFORM, 0.0, 1.0);
         cv::Mat big;
         cv::resize(small, big, size, 0, 0, cv::INTER_CUBIC);
@@ -43,8 +44,9 @@ cv::Mat textured_colour_image(cv::Size size, std::uint64_t seed) {
     const cv::Mat luma = textured_image(size, seed);
     cv::Mat tint[3];
     for (int c = 0; c < 3; ++c) {
-        cv::Mat t = textured_image(cv::Size(std::max(2, size.width / 16), std::max(2, size.height / 16)),
-                                   seed * 31 + c + 1);
+        cv::Mat t =
+            textured_image(cv::Size(std::max(2, size.width / 16), std::max(2, size.height / 16)),
+                           seed * 31 + c + 1);
         cv::resize(t, tint[c], size, 0, 0, cv::INTER_LINEAR);
     }
     cv::Mat planes[3];
@@ -175,8 +177,8 @@ std::vector<RigidTransform> camera_path(const ShakeProfile& profile, int count) 
     cv::RNG rng(profile.seed);
     const auto jx = correlated_noise(rng, count, profile.jitter_px, profile.correlation_frames);
     const auto jy = correlated_noise(rng, count, profile.jitter_px, profile.correlation_frames);
-    const auto ja = correlated_noise(rng, count, rad_from_deg(profile.jitter_deg),
-                                     profile.correlation_frames);
+    const auto ja =
+        correlated_noise(rng, count, rad_from_deg(profile.jitter_deg), profile.correlation_frames);
     std::vector<RigidTransform> path = intended_path(profile, count);
     for (int i = 0; i < count; ++i) {
         path[i].dx_px += jx[i];

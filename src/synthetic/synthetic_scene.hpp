@@ -22,8 +22,8 @@ cv::Mat textured_colour_image(cv::Size size, std::uint64_t seed);
 
 /// An object moving across the frame independently of the camera.
 struct MovingObject {
-    cv::Rect2d rect_px;          ///< position in the first frame (frame coordinates)
-    cv::Point2d velocity_px;     ///< per frame, in frame coordinates
+    cv::Rect2d rect_px;       ///< position in the first frame (frame coordinates)
+    cv::Point2d velocity_px;  ///< per frame, in frame coordinates
     std::uint64_t texture_seed = 1;
 };
 
@@ -61,12 +61,12 @@ RigidTransform motion_between(const RigidTransform& pose_prev, const RigidTransf
 
 /// A shake profile: a smooth intended path plus band-limited jitter.
 struct ShakeProfile {
-    double jitter_px = 4.0;          ///< RMS of the translation jitter
-    double jitter_deg = 0.5;         ///< RMS of the rotation jitter
-    double correlation_frames = 1.5; ///< jitter low-pass time constant
+    double jitter_px = 4.0;           ///< RMS of the translation jitter
+    double jitter_deg = 0.5;          ///< RMS of the rotation jitter
+    double correlation_frames = 1.5;  ///< jitter low-pass time constant
     cv::Point2d pan_px_per_frame{0.0, 0.0};
-    int pan_start_frame = 0;          ///< the pan starts here (a velocity step)
-    double sway_px = 0.0;             ///< amplitude of a slow horizontal sway (intended)
+    int pan_start_frame = 0;  ///< the pan starts here (a velocity step)
+    double sway_px = 0.0;     ///< amplitude of a slow horizontal sway (intended)
     double sway_period_frames = 120.0;
     std::uint64_t seed = 7;
     // Sinusoidal vibration on top of the jitter (a UAV's motors, a walker's

@@ -24,8 +24,8 @@ void BorderAndConsistencyCheck::restart() {
     easing_.reset();
 }
 
-MotionEstimate BorderAndConsistencyCheck::check(const cv::Mat& from, const cv::Mat& to, MotionEstimate e,
-                                                cv::Size full, bool consecutive) {
+MotionEstimate BorderAndConsistencyCheck::check(const cv::Mat& from, const cv::Mat& to,
+                                                MotionEstimate e, cv::Size full, bool consecutive) {
     ask_the_border(from, to, e, full);
     // Temporal consistency compares motions between consecutive frames; a
     // motion against a reference frame is a different quantity.
@@ -41,8 +41,8 @@ double BorderAndConsistencyCheck::correction_gain(const MotionEstimate& final_es
 // the ring along the frame's edges agrees on a motion other than the
 // estimate, the estimate followed something in front of the background and
 // the border's motion replaces it.
-void BorderAndConsistencyCheck::ask_the_border(const cv::Mat& from, const cv::Mat& to, MotionEstimate& e,
-                                               cv::Size full) {
+void BorderAndConsistencyCheck::ask_the_border(const cv::Mat& from, const cv::Mat& to,
+                                               MotionEstimate& e, cv::Size full) {
     // Only a check: where the estimator found nothing (weak texture), a
     // motion made from the ring alone was measured to do harm (0.99x on
     // weak-texture): never an estimate from nothing.

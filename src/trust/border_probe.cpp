@@ -21,8 +21,9 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
     // so they carry no structure that could correlate (with the frame edge
     // they would, at the estimate's motion).
     const int inset = 1;
-    const int t = std::max(options_.min_patch_px,
-                           int(std::lround(options_.ring_fraction * std::min(size.width, size.height))));
+    const int t =
+        std::max(options_.min_patch_px,
+                 int(std::lround(options_.ring_fraction * std::min(size.width, size.height))));
     const int w = size.width - 2 * inset, h = size.height - 2 * inset;
     if (w < 4 * t || h < 4 * t) return v;
     const cv::Mat m(to_matrix(motion, c));
@@ -32,10 +33,14 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
     cv::warpAffine(valid_, valid_warped_, m, size, cv::INTER_NEAREST, cv::BORDER_CONSTANT);
     const int x0 = inset, y0 = inset, xm = inset + w / 2, ym = inset + h / 2;
     const cv::Rect patches[8] = {
-        {x0, y0, w / 2, t},         {xm, y0, w - w / 2, t},          // top
-        {x0, y0 + h - t, w / 2, t}, {xm, y0 + h - t, w - w / 2, t},  // bottom
-        {x0, y0 + t, t, h / 2 - t}, {x0, ym, t, h - h / 2 - t},      // left
-        {x0 + w - t, y0 + t, t, h / 2 - t}, {x0 + w - t, ym, t, h - h / 2 - t},  // right
+        {x0, y0, w / 2, t},
+        {xm, y0, w - w / 2, t},  // top
+        {x0, y0 + h - t, w / 2, t},
+        {xm, y0 + h - t, w - w / 2, t},  // bottom
+        {x0, y0 + t, t, h / 2 - t},
+        {x0, ym, t, h - h / 2 - t},  // left
+        {x0 + w - t, y0 + t, t, h / 2 - t},
+        {x0 + w - t, ym, t, h - h / 2 - t},  // right
     };
     shifts_.clear();
     cv::Mat a, b;

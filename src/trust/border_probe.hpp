@@ -22,11 +22,11 @@ namespace disstab {
 
 /// What the border said about an estimate.
 struct BorderVerdict {
-    bool has_say = false;     ///< enough patches agreed on one residual motion
-    int agreeing = 0;         ///< patches within the tolerance of that residual
-    int usable = 0;           ///< patches with texture and a peak
-    RigidTransform residual;  ///< border motion after the estimate, analysis px
-    double residual_px = 0.0; ///< its size at the frame corners
+    bool has_say = false;      ///< enough patches agreed on one residual motion
+    int agreeing = 0;          ///< patches within the tolerance of that residual
+    int usable = 0;            ///< patches with texture and a peak
+    RigidTransform residual;   ///< border motion after the estimate, analysis px
+    double residual_px = 0.0;  ///< its size at the frame corners
 };
 
 class BorderProbe {

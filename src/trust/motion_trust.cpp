@@ -42,8 +42,8 @@ TrustVerdict MotionTrust::assess(const MotionEstimate& e, cv::Size size) {
     const double floor_px = options_.min_spread_fraction * diagonal;
     // Before any step is seen, shake of any size is plausible: the prior
     // spread is wide, so the first frames of a path are not doubted.
-    const double spread =
-        std::max(spread_px_ > 0.0 ? spread_px_ : options_.initial_spread_fraction * diagonal, floor_px);
+    const double spread = std::max(
+        spread_px_ > 0.0 ? spread_px_ : options_.initial_spread_fraction * diagonal, floor_px);
     double step = 0.0;
     bool have_step = false;
     if (e.ok && last_trusted_) {

@@ -16,8 +16,8 @@ namespace disstab {
 
 /// What MotionTrust decided about one estimate.
 struct TrustVerdict {
-    double confidence = 0.0;  ///< combined: estimator confidence x temporal consistency, 0..1
-    double consistency = 1.0; ///< the temporal part alone, 0..1
+    double confidence = 0.0;   ///< combined: estimator confidence x temporal consistency, 0..1
+    double consistency = 1.0;  ///< the temporal part alone, 0..1
 };
 
 class MotionTrust {
@@ -39,7 +39,7 @@ private:
     std::optional<RigidTransform> last_measured_;  ///< the previous estimate, trusted or not
     std::optional<RigidTransform> last_trusted_;   ///< the last estimate that was trusted
     double spread_px_ = 0.0;                       ///< running mean step between motions (clipped)
-    bool previous_ok_ = true;                      ///< the previous frame had an estimate (or none was seen yet)
+    bool previous_ok_ = true;  ///< the previous frame had an estimate (or none was seen yet)
 };
 
 /// RMS over the four corners of a frame of `size` of the distance between

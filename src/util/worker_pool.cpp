@@ -45,7 +45,8 @@ void WorkerPool::take_stripes(Job& job) {
     const int n = job.nstripes;
     for (int s = job.next.fetch_add(1); s < n; s = job.next.fetch_add(1)) {
         const int start = int(job.range.start + (std::int64_t(s) * len + n / 2) / n);
-        const int end = s + 1 >= n ? job.range.end : int(job.range.start + (std::int64_t(s + 1) * len + n / 2) / n);
+        const int end = s + 1 >= n ? job.range.end
+                                   : int(job.range.start + (std::int64_t(s + 1) * len + n / 2) / n);
         try {
             (*job.body)(cv::Range(start, end));
         } catch (...) {
@@ -102,10 +103,16 @@ void WorkerPool::work() {
     }
 }
 
-ScopedWorkerPool::ScopedWorkerPool(WorkerPool* pool) : saved_(current_pool) { current_pool = pool; }
+ScopedWorkerPool::ScopedWorkerPool(WorkerPool* pool) : saved_(current_pool) {
+    current_pool = pool;
+}
 
-ScopedWorkerPool::~ScopedWorkerPool() { current_pool = saved_; }
+ScopedWorkerPool::~ScopedWorkerPool() {
+    current_pool = saved_;
+}
 
-WorkerPool* ScopedWorkerPool::current() { return current_pool; }
+WorkerPool* ScopedWorkerPool::current() {
+    return current_pool;
+}
 
 }  // namespace disstab

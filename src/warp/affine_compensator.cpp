@@ -25,8 +25,9 @@ static cv::Matx23d to_plane(const cv::Matx23d& a, PlaneGeometry geometry) {
     const double ox = (sx - 1) * 0.5, oy = (sy - 1) * 0.5;
     // full = P plane:  x = sx u + ox.  plane = P^-1 full: u = (x - ox) / sx.
     // m = P^-1 A P:    u' = (a00 (sx u + ox) + a01 (sy v + oy) + a02 - ox) / sx.
-    return {a(0, 0), a(0, 1) * sy / sx, (a(0, 0) * ox + a(0, 1) * oy + a(0, 2) - ox) / sx,
-            a(1, 0) * sx / sy, a(1, 1), (a(1, 0) * ox + a(1, 1) * oy + a(1, 2) - oy) / sy};
+    return {
+        a(0, 0),           a(0, 1) * sy / sx, (a(0, 0) * ox + a(0, 1) * oy + a(0, 2) - ox) / sx,
+        a(1, 0) * sx / sy, a(1, 1),           (a(1, 0) * ox + a(1, 1) * oy + a(1, 2) - oy) / sy};
 }
 
 cv::Matx23d plane_inverse_map(const RigidTransform& correction, cv::Size full_size,
@@ -125,7 +126,8 @@ void edge_sample(const cv::Mat& src, int sx, int sy, int fx, int fy, int mode, c
     }
     const int wts[4] = {(32 - fx) * (32 - fy), fx * (32 - fy), (32 - fx) * fy, fx * fy};
     for (int k = 0; k < cn; ++k) {
-        const int v = wts[0] * tap[0][k] + wts[1] * tap[1][k] + wts[2] * tap[2][k] + wts[3] * tap[3][k];
+        const int v =
+            wts[0] * tap[0][k] + wts[1] * tap[1][k] + wts[2] * tap[2][k] + wts[3] * tap[3][k];
         o[k] = uchar((v + 512) >> 10);
     }
 }
@@ -180,7 +182,6 @@ private:
     uchar cval_[4];
 };
 
-
 // The general (rotation, zoom) warp of a one-channel plane: cv::warpAffine's
 // fixed-point coordinates (per column M00 x and M10 x in 1/1024 px, per row
 // M01 y + M02 and M11 y + M12, rounded, + 1/64 px, then 1/32 px) and its
@@ -190,8 +191,8 @@ private:
 // gathers. I420's three planes, NV12's luma and GRAY8 take this path.
 class AffineC1Body final : public cv::ParallelLoopBody {
 public:
-    AffineC1Body(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& m, int mode, const cv::Scalar& border,
-                 const int* adelta, const int* bdelta)
+    AffineC1Body(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& m, int mode,
+                 const cv::Scalar& border, const int* adelta, const int* bdelta)
         : src_(src), dst_(dst), m_(m), mode_(mode), adelta_(adelta), bdelta_(bdelta) {
         for (int k = 0; k < 4; ++k) cval_[k] = cv::saturate_cast<uchar>(border[k]);
     }
@@ -217,7 +218,8 @@ private:
         if (unsigned(sx) < unsigned(src_.cols - 1) && unsigned(sy) < unsigned(src_.rows - 1)) {
             const uchar* a = src_.ptr<uchar>(sy) + sx;
             const uchar* b = a + src_.step[0];
-            const int v = (32 - fy) * ((32 - fx) * a[0] + fx * a[1]) + fy * ((32 - fx) * b[0] + fx * b[1]);
+            const int v =
+                (32 - fy) * ((32 - fx) * a[0] + fx * a[1]) + fy * ((32 - fx) * b[0] + fx * b[1]);
             out[x] = uchar((v + 512) >> 10);
         } else {
             edge_sample(src_, sx, sy, fx, fy, mode_, cval_, out + x);
@@ -232,30 +234,38 @@ private:
         const int w = dst_.cols;
         const int sw = src_.cols, sh = src_.rows;
         const std::ptrdiff_t step = std::ptrdiff_t(src_.step[0]);
-        if (std::ptrdiff_t(sh) * step > (std::ptrdiff_t(1) << 31) - 64) return 0;  // 32-bit gather offsets
+        if (std::ptrdiff_t(sh) * step > (std::ptrdiff_t(1) << 31) - 64)
+            return 0;  // 32-bit gather offsets
         const uchar* base = src_.ptr<uchar>(0);
         const __m256i vx0 = _mm256_set1_epi32(x0), vy0 = _mm256_set1_epi32(y0);
-        const __m256i m31 = _mm256_set1_epi32(31), c32 = _mm256_set1_epi32(32), c512 = _mm256_set1_epi32(512);
+        const __m256i m31 = _mm256_set1_epi32(31), c32 = _mm256_set1_epi32(32),
+                      c512 = _mm256_set1_epi32(512);
         const __m256i ff = _mm256_set1_epi32(0xff), ff00 = _mm256_set1_epi32(0xff00);
         const __m256i minus1 = _mm256_set1_epi32(-1);
         const __m256i xmax = _mm256_set1_epi32(sw - 1), ymax = _mm256_set1_epi32(sh - 1);
         // a 32-bit load at (sx, sy + 1) reads sx + 3: past the plane's last byte only on its last row
         const __m256i xsafe = _mm256_set1_epi32(sw - 3), ysafe = _mm256_set1_epi32(sh - 2);
         const __m256i vstep = _mm256_set1_epi32(int(step));
-        const __m256i pick = _mm256_setr_epi8(0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 4, 8,
-                                              12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
+        const __m256i pick =
+            _mm256_setr_epi8(0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 4, 8,
+                             12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
         int x = 0;
         for (; x + 8 <= w; x += 8) {
             const __m256i X = _mm256_srai_epi32(
-                _mm256_add_epi32(vx0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(adelta_ + x))), 5);
+                _mm256_add_epi32(vx0,
+                                 _mm256_loadu_si256(reinterpret_cast<const __m256i*>(adelta_ + x))),
+                5);
             const __m256i Y = _mm256_srai_epi32(
-                _mm256_add_epi32(vy0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bdelta_ + x))), 5);
+                _mm256_add_epi32(vy0,
+                                 _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bdelta_ + x))),
+                5);
             const __m256i sx = _mm256_srai_epi32(X, 5), sy = _mm256_srai_epi32(Y, 5);
             // inside: -1 < sx < sw - 1 and -1 < sy < sh - 1; safe: sx < sw - 3 or sy < sh - 2
             const __m256i inside = _mm256_and_si256(
                 _mm256_and_si256(_mm256_cmpgt_epi32(sx, minus1), _mm256_cmpgt_epi32(xmax, sx)),
                 _mm256_and_si256(_mm256_cmpgt_epi32(sy, minus1), _mm256_cmpgt_epi32(ymax, sy)));
-            const __m256i safe = _mm256_or_si256(_mm256_cmpgt_epi32(xsafe, sx), _mm256_cmpgt_epi32(ysafe, sy));
+            const __m256i safe =
+                _mm256_or_si256(_mm256_cmpgt_epi32(xsafe, sx), _mm256_cmpgt_epi32(ysafe, sy));
             if (_mm256_movemask_epi8(_mm256_and_si256(inside, safe)) != -1) {
                 for (int k = x; k < x + 8; ++k) pixel(x0, y0, k, out);
                 continue;
@@ -263,17 +273,25 @@ private:
             const __m256i fx = _mm256_and_si256(X, m31), fy = _mm256_and_si256(Y, m31);
             const __m256i off = _mm256_add_epi32(_mm256_mullo_epi32(sy, vstep), sx);
             const __m256i g0 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base), off, 1);
-            const __m256i g1 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + step), off, 1);
+            const __m256i g1 =
+                _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + step), off, 1);
             // (a, b) and (c, d) as 16-bit pairs, times (32 - fx, fx) pairwise
-            const __m256i wx = _mm256_or_si256(_mm256_sub_epi32(c32, fx), _mm256_slli_epi32(fx, 16));
-            const __m256i ab = _mm256_or_si256(_mm256_and_si256(g0, ff), _mm256_slli_epi32(_mm256_and_si256(g0, ff00), 8));
-            const __m256i cd = _mm256_or_si256(_mm256_and_si256(g1, ff), _mm256_slli_epi32(_mm256_and_si256(g1, ff00), 8));
-            const __m256i h0 = _mm256_madd_epi16(ab, wx), h1 = _mm256_madd_epi16(cd, wx);  // <= 8160
-            const __m256i wy = _mm256_or_si256(_mm256_sub_epi32(c32, fy), _mm256_slli_epi32(fy, 16));
+            const __m256i wx =
+                _mm256_or_si256(_mm256_sub_epi32(c32, fx), _mm256_slli_epi32(fx, 16));
+            const __m256i ab = _mm256_or_si256(_mm256_and_si256(g0, ff),
+                                               _mm256_slli_epi32(_mm256_and_si256(g0, ff00), 8));
+            const __m256i cd = _mm256_or_si256(_mm256_and_si256(g1, ff),
+                                               _mm256_slli_epi32(_mm256_and_si256(g1, ff00), 8));
+            const __m256i h0 = _mm256_madd_epi16(ab, wx),
+                          h1 = _mm256_madd_epi16(cd, wx);  // <= 8160
+            const __m256i wy =
+                _mm256_or_si256(_mm256_sub_epi32(c32, fy), _mm256_slli_epi32(fy, 16));
             const __m256i v = _mm256_madd_epi16(_mm256_or_si256(h0, _mm256_slli_epi32(h1, 16)), wy);
-            const __m256i r = _mm256_shuffle_epi8(_mm256_srli_epi32(_mm256_add_epi32(v, c512), 10), pick);
+            const __m256i r =
+                _mm256_shuffle_epi8(_mm256_srli_epi32(_mm256_add_epi32(v, c512), 10), pick);
             const std::uint32_t lo = std::uint32_t(_mm_cvtsi128_si32(_mm256_castsi256_si128(r)));
-            const std::uint32_t hi = std::uint32_t(_mm_cvtsi128_si32(_mm256_extracti128_si256(r, 1)));
+            const std::uint32_t hi =
+                std::uint32_t(_mm_cvtsi128_si32(_mm256_extracti128_si256(r, 1)));
             std::memcpy(out + x, &lo, 4);
             std::memcpy(out + x + 4, &hi, 4);
         }
@@ -341,16 +359,20 @@ void row_sums_fixed(const std::uint16_t* __restrict a, uchar* __restrict out, in
 
 void row_sums(const std::uint16_t* a, uchar* out, int n, int k, float scale) {
     switch (k) {
-    case 3: return row_sums_fixed<3>(a, out, n, scale);
-    case 4: return row_sums_fixed<4>(a, out, n, scale);
-    case 6: return row_sums_fixed<6>(a, out, n, scale);
-    case 8: return row_sums_fixed<8>(a, out, n, scale);
-    default:
-        for (int x = 0; x < n; ++x, a += k) {
-            int sum = 0;
-            for (int j = 0; j < k; ++j) sum += a[j];
-            out[x] = cv::saturate_cast<uchar>(float(sum) * scale);
-        }
+        case 3:
+            return row_sums_fixed<3>(a, out, n, scale);
+        case 4:
+            return row_sums_fixed<4>(a, out, n, scale);
+        case 6:
+            return row_sums_fixed<6>(a, out, n, scale);
+        case 8:
+            return row_sums_fixed<8>(a, out, n, scale);
+        default:
+            for (int x = 0; x < n; ++x, a += k) {
+                int sum = 0;
+                for (int j = 0; j < k; ++j) sum += a[j];
+                out[x] = cv::saturate_cast<uchar>(float(sum) * scale);
+            }
     }
 }
 
@@ -364,14 +386,18 @@ bool area_downscale(const cv::Mat& src, cv::Mat& dst, cv::Size size) {
     // cv::resize INTER_AREA for an integer factor other than 2: the k x k
     // sum, times 1.f / k^2 in float, rounded to nearest even (cvRound).
     const float scale = 1.f / float(k * k);
-    parallel_for(cv::Range(0, size.height), [&](const cv::Range& rows) {
-        thread_local std::vector<std::uint16_t> acc;
-        acc.resize(std::size_t(src.cols));
-        for (int y = rows.start; y < rows.end; ++y) {
-            for (int r = 0; r < k; ++r) column_sums(src.ptr<uchar>(k * y + r), acc.data(), src.cols, r == 0);
-            row_sums(acc.data(), dst.ptr<uchar>(y), size.width, k, scale);
-        }
-    }, std::max(1, size.height / 16));
+    parallel_for(
+        cv::Range(0, size.height),
+        [&](const cv::Range& rows) {
+            thread_local std::vector<std::uint16_t> acc;
+            acc.resize(std::size_t(src.cols));
+            for (int y = rows.start; y < rows.end; ++y) {
+                for (int r = 0; r < k; ++r)
+                    column_sums(src.ptr<uchar>(k * y + r), acc.data(), src.cols, r == 0);
+                row_sums(acc.data(), dst.ptr<uchar>(y), size.width, k, scale);
+            }
+        },
+        std::max(1, size.height / 16));
     return true;
 }
 
@@ -380,10 +406,8 @@ void AffineCompensator::warp(const cv::Mat& src, cv::Mat& dst, const WarpRequest
                              const cv::Scalar& border) const {
     if (src.size() != dst.size() || src.type() != dst.type())
         throw std::invalid_argument("warp: source and destination differ in size or type");
-    if (src.data == dst.data)
-        throw std::invalid_argument("warp: cannot warp in place");
-    if (!(warp.transform.zoom > 0))
-        throw std::invalid_argument("warp: the zoom must be positive");
+    if (src.data == dst.data) throw std::invalid_argument("warp: cannot warp in place");
+    if (!(warp.transform.zoom > 0)) throw std::invalid_argument("warp: the zoom must be positive");
     if (warp.transform.is_identity()) {
         src.copyTo(dst);
         return;

@@ -5,17 +5,16 @@
 
 #include <opencv2/imgproc.hpp>
 
-
 namespace disstab {
 
 EdgeMode edge_mode(BorderKind kind) {
     switch (kind) {
-    case BorderKind::Replicate:
-        return EdgeMode::Replicate;
-    case BorderKind::Reflect:
-        return EdgeMode::Reflect;
-    default:
-        return EdgeMode::Constant;
+        case BorderKind::Replicate:
+            return EdgeMode::Replicate;
+        case BorderKind::Reflect:
+            return EdgeMode::Reflect;
+        default:
+            return EdgeMode::Constant;
     }
 }
 
@@ -72,8 +71,8 @@ void FrameRenderer::render(const Compensator& compensator, BorderKind border,
             // Where the previous output has no source either (the view
             // moved towards the uncovered side), its edge, not black.
             warped_.create(out[p].size(), out[p].type());
-            compensator.warp(previous_[p], warped_, WarpRequest{change, EdgeMode::Replicate}, full_size,
-                             planes[p].geometry, planes[p].border);
+            compensator.warp(previous_[p], warped_, WarpRequest{change, EdgeMode::Replicate},
+                             full_size, planes[p].geometry, planes[p].border);
             warped_.copyTo(out[p], mask_);
         }
     }

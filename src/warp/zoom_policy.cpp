@@ -38,15 +38,13 @@ ZoomPolicy::ZoomPolicy(const BorderOptions& options, const CorrectionLimits& lim
 
 void ZoomPolicy::configure(const BorderOptions& o, const CorrectionLimits& l) {
     const BorderOptions& p = options_;
-    const bool same = o.kind == p.kind && o.zoom_percent == p.zoom_percent &&
-                      o.zoom_speed_percent == p.zoom_speed_percent &&
-                      o.max_zoom_percent == p.max_zoom_percent && o.warmup_frames == p.warmup_frames &&
-                      o.percentile == p.percentile && o.hold_frames == p.hold_frames &&
-                      o.warmup_speed_percent == p.warmup_speed_percent &&
-                      o.crop_budget == p.crop_budget &&
-                      l.max_shift_x_px == limits_.max_shift_x_px &&
-                      l.max_shift_y_px == limits_.max_shift_y_px &&
-                      l.max_angle_deg == limits_.max_angle_deg;
+    const bool same =
+        o.kind == p.kind && o.zoom_percent == p.zoom_percent &&
+        o.zoom_speed_percent == p.zoom_speed_percent && o.max_zoom_percent == p.max_zoom_percent &&
+        o.warmup_frames == p.warmup_frames && o.percentile == p.percentile &&
+        o.hold_frames == p.hold_frames && o.warmup_speed_percent == p.warmup_speed_percent &&
+        o.crop_budget == p.crop_budget && l.max_shift_x_px == limits_.max_shift_x_px &&
+        l.max_shift_y_px == limits_.max_shift_y_px && l.max_angle_deg == limits_.max_angle_deg;
     options_ = o;
     limits_ = l;
     if (!same) reset();
@@ -94,11 +92,14 @@ double ZoomPolicy::next(const ZoomedTransform& correction, cv::Size full) {
     const int frame = frames_++;
 
     if (options_.kind == BorderKind::Crop) {
-        if (options_.zoom_percent > 0) return zoom_ = std::min(cap, 1.0 + options_.zoom_percent / 100.0);
+        if (options_.zoom_percent > 0)
+            return zoom_ = std::min(cap, 1.0 + options_.zoom_percent / 100.0);
         // The smoothers keep every correction inside the budget, so its zoom
         // hides every border (src/plan/crop_budget.hpp).
-        if (options_.crop_budget > 0) return zoom_ = std::min(cap, 1.0 / (1.0 - std::min(options_.crop_budget, 0.9)));
-        if (limits_.max_shift_x_px >= 0 && limits_.max_shift_y_px >= 0 && limits_.max_angle_deg >= 0) {
+        if (options_.crop_budget > 0)
+            return zoom_ = std::min(cap, 1.0 / (1.0 - std::min(options_.crop_budget, 0.9)));
+        if (limits_.max_shift_x_px >= 0 && limits_.max_shift_y_px >= 0 &&
+            limits_.max_angle_deg >= 0) {
             if (frame == 0) zoom_ = std::clamp(limits_zoom(full), 1.0, cap);
             return zoom_;
         }
@@ -107,7 +108,8 @@ double ZoomPolicy::next(const ZoomedTransform& correction, cv::Size full) {
             std::vector<double> sorted = history_;
             std::sort(sorted.begin(), sorted.end());
             const double q = std::clamp(options_.percentile, 0.0, 1.0) * double(sorted.size() - 1);
-            const std::size_t lo = std::size_t(std::floor(q)), hi = std::min(sorted.size() - 1, lo + 1);
+            const std::size_t lo = std::size_t(std::floor(q)),
+                              hi = std::min(sorted.size() - 1, lo + 1);
             const double percentile = sorted[lo] + (q - double(lo)) * (sorted[hi] - sorted[lo]);
             target_ = std::max(target_, percentile);
         }

@@ -18,10 +18,10 @@ namespace disstab::test {
 constexpr int kHardSceneFrames = 40;
 
 struct HardScene {
-    double contrast = 1.0;       ///< of the background texture
-    double noise_grey = 0.0;     ///< per-frame sensor noise, RMS
-    bool large_object = false;   ///< a textured object over 50% of the frame
-    double shutter = 0.0;        ///< motion blur: exposure / frame interval
+    double contrast = 1.0;      ///< of the background texture
+    double noise_grey = 0.0;    ///< per-frame sensor noise, RMS
+    bool large_object = false;  ///< a textured object over 50% of the frame
+    double shutter = 0.0;       ///< motion blur: exposure / frame interval
     synth::ShakeProfile shake;
     int frames = kHardSceneFrames;
 };
@@ -62,10 +62,10 @@ inline std::vector<cv::Mat> render_hard_scene(const HardScene& s, cv::Size kSize
             const int k = 7;
             for (int j = 0; j < k; ++j) {
                 const double f = 1.0 - s.shutter * j / (k - 1);  // back along the path
-                const RigidTransform p{poses[i - 1].dx_px + f * (poses[i].dx_px - poses[i - 1].dx_px),
-                                       poses[i - 1].dy_px + f * (poses[i].dy_px - poses[i - 1].dy_px),
-                                       poses[i - 1].angle_rad +
-                                           f * (poses[i].angle_rad - poses[i - 1].angle_rad)};
+                const RigidTransform p{
+                    poses[i - 1].dx_px + f * (poses[i].dx_px - poses[i - 1].dx_px),
+                    poses[i - 1].dy_px + f * (poses[i].dy_px - poses[i - 1].dy_px),
+                    poses[i - 1].angle_rad + f * (poses[i].angle_rad - poses[i - 1].angle_rad)};
                 render(plane, p).convertTo(f32, CV_32F);
                 acc += f32;
             }
@@ -76,13 +76,15 @@ inline std::vector<cv::Mat> render_hard_scene(const HardScene& s, cv::Size kSize
         if (s.large_object) {
             // Held in front of the camera: its own motion in the frame, a
             // hand's shake of up to 3 px/frame.
-            const cv::Point2d own(9.0 * std::sin(2 * M_PI * i / 20.0), 5.0 * std::sin(2 * M_PI * i / 15.0));
+            const cv::Point2d own(9.0 * std::sin(2 * M_PI * i / 20.0),
+                                  5.0 * std::sin(2 * M_PI * i / 15.0));
             const cv::Matx23d m(1, 0, object_rect.x + own.x, 0, 1, object_rect.y + own.y);
             cv::Mat obj;
-            cv::warpAffine(object_tex, obj, cv::Mat(m), kSize, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+            cv::warpAffine(object_tex, obj, cv::Mat(m), kSize, cv::INTER_LINEAR,
+                           cv::BORDER_CONSTANT);
             cv::Mat mask;
-            cv::warpAffine(cv::Mat(object_tex.size(), CV_8U, cv::Scalar(255)), mask, cv::Mat(m), kSize,
-                           cv::INTER_NEAREST, cv::BORDER_CONSTANT);
+            cv::warpAffine(cv::Mat(object_tex.size(), CV_8U, cv::Scalar(255)), mask, cv::Mat(m),
+                           kSize, cv::INTER_NEAREST, cv::BORDER_CONSTANT);
             obj.copyTo(frame, mask);
         }
         if (s.noise_grey > 0) {

@@ -64,12 +64,12 @@ TEST(Compensator, TranslationFastPathIsBitIdenticalToWarpAffine) {
                 double tx = rng.uniform(-6.0, 6.0), ty = rng.uniform(-6.0, 6.0);
                 if (trial % 10 == 0) tx = std::round(tx);
                 if (trial % 15 == 0) ty = std::round(ty);
-                if (trial == 7) tx = 60.0;   // entirely outside
+                if (trial == 7) tx = 60.0;         // entirely outside
                 if (trial == 8) ty = -0.5 / 1024;  // rounding at the grid
                 cv::Mat expected, got(src.size(), src.type(), cv::Scalar::all(3));
                 const cv::Matx23d m(1, 0, tx, 0, 1, ty);
-                cv::warpAffine(src, expected, cv::Mat(m), src.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                               mode, border);
+                cv::warpAffine(src, expected, cv::Mat(m), src.size(),
+                               cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, mode, border);
                 translate_plane(src, got, tx, ty, mode, border);
                 ASSERT_EQ(cv::norm(expected, got, cv::NORM_INF), 0.0)
                     << "cn " << cn << " mode " << mode << " shift " << tx << ", " << ty;
@@ -108,11 +108,11 @@ TEST(Compensator, AffineC1IsBitIdenticalToWarpAffine) {
             for (int trial = 0; trial < 60; ++trial) {
                 const double a = trial < 30 ? rng.uniform(-0.02, 0.02) : rng.uniform(-0.6, 0.6);
                 const double z = trial % 3 == 0 ? rng.uniform(0.9, 1.1) : 1.0;
-                const cv::Matx23d m(z * std::cos(a), -z * std::sin(a), rng.uniform(-8.0, 8.0), z * std::sin(a),
-                                    z * std::cos(a), rng.uniform(-8.0, 8.0));
+                const cv::Matx23d m(z * std::cos(a), -z * std::sin(a), rng.uniform(-8.0, 8.0),
+                                    z * std::sin(a), z * std::cos(a), rng.uniform(-8.0, 8.0));
                 cv::Mat expected;
-                cv::warpAffine(src, expected, cv::Mat(m), src.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                               mode, cv::Scalar(16));
+                cv::warpAffine(src, expected, cv::Mat(m), src.size(),
+                               cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, mode, cv::Scalar(16));
                 cv::Mat got_big(big.size(), CV_8UC1, cv::Scalar(3));
                 cv::Mat got = got_big(cv::Rect(1, 1, size.width, size.height));
                 warp_affine_c1(src, got, m, mode, cv::Scalar(16));

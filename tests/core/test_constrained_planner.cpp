@@ -43,8 +43,8 @@ double true_jitter(const std::vector<RigidTransform>& out, const std::vector<Rig
                    const std::vector<RigidTransform>& intended) {
     const double ex = (kSize.width - 1) * 0.5, ey = (kSize.height - 1) * 0.5;
     double total = 0;
-    for (const cv::Point2d corner : {cv::Point2d(-ex, -ey), cv::Point2d(ex, -ey), cv::Point2d(-ex, ey),
-                                     cv::Point2d(ex, ey)}) {
+    for (const cv::Point2d corner :
+         {cv::Point2d(-ex, -ey), cv::Point2d(ex, -ey), cv::Point2d(-ex, ey), cv::Point2d(ex, ey)}) {
         std::vector<double> x, y;
         for (std::size_t i = 0; i < out.size(); ++i) {
             const RigidTransform d = compose(out[i], compose(poses.front(), inverse(intended[i])));
@@ -151,10 +151,12 @@ TEST(ConstrainedPlanner, StaysInsideTheBudgetOnStrongShake) {
             const auto out = run(*s, raw);
             ASSERT_EQ(out.size(), raw.size());
             for (std::size_t i = 0; i < raw.size(); ++i)
-                EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << "b " << b << " L " << l << " frame " << i;
+                EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i]))))
+                    << "b " << b << " L " << l << " frame " << i;
         }
         const auto whole = plan_recorded_path(raw, PlannerOptions{}, b, kSize);
-        for (std::size_t i = 0; i < raw.size(); ++i) EXPECT_TRUE(budget.holds(compose(whole[i], inverse(raw[i]))));
+        for (std::size_t i = 0; i < raw.size(); ++i)
+            EXPECT_TRUE(budget.holds(compose(whole[i], inverse(raw[i]))));
     }
 }
 
@@ -168,13 +170,16 @@ TEST(ConstrainedPlanner, FollowsAStepInVelocity) {
     for (int l : {0, 15, 30}) {
         auto s = make_smoother(planner_config(l, 0.08));
         const auto out = run(*s, raw);
-        for (int i = 0; i < 300; ++i) EXPECT_LE(std::fabs(out[i].dx_px - raw[i].dx_px), budget.margin_x_px + 1e-6);
+        for (int i = 0; i < 300; ++i)
+            EXPECT_LE(std::fabs(out[i].dx_px - raw[i].dx_px), budget.margin_x_px + 1e-6);
         const double tolerance = l == 0 ? 0.5 : 0.05;
         for (int i = 200; i < 300; ++i)
-            EXPECT_NEAR(out[i].dx_px - out[i - 1].dx_px, 3.0, tolerance) << "L " << l << " frame " << i;
+            EXPECT_NEAR(out[i].dx_px - out[i - 1].dx_px, 3.0, tolerance)
+                << "L " << l << " frame " << i;
         // The turn is gentler than the raw path's: no acceleration above the step's 3 px/frame^2.
         for (int i = 2; i < 300; ++i)
-            EXPECT_LE(std::fabs(out[i].dx_px - 2 * out[i - 1].dx_px + out[i - 2].dx_px), 3.0 + 1e-6) << i;
+            EXPECT_LE(std::fabs(out[i].dx_px - 2 * out[i - 1].dx_px + out[i - 2].dx_px), 3.0 + 1e-6)
+                << i;
     }
 }
 
@@ -191,8 +196,11 @@ TEST(ConstrainedPlanner, SteadierThanTheCentredGaussianOfTheSameLookahead) {
         for (int i = 0; i < n; ++i) {
             const RigidTransform c = compose(gauss[i], inverse(raw[i]));
             const CropBudget unit = CropBudget::for_frame(1.0, kSize);
-            needed = std::max({needed, (std::fabs(c.dx_px) + std::fabs(c.angle_rad) * unit.lever_x_px) / unit.margin_x_px,
-                               (std::fabs(c.dy_px) + std::fabs(c.angle_rad) * unit.lever_y_px) / unit.margin_y_px});
+            needed = std::max(
+                {needed,
+                 (std::fabs(c.dx_px) + std::fabs(c.angle_rad) * unit.lever_x_px) / unit.margin_x_px,
+                 (std::fabs(c.dy_px) + std::fabs(c.angle_rad) * unit.lever_y_px) /
+                     unit.margin_y_px});
         }
         auto s = make_smoother(planner_config(l, needed));
         const double planner = true_jitter(run(*s, raw), poses, intended);
@@ -209,7 +217,8 @@ TEST(ConstrainedPlanner, RecordedPathSteadierThanTheWindow) {
     const auto raw = raw_path(poses);
     auto s = make_smoother(planner_config(15, 0.08));
     const double windowed = true_jitter(run(*s, raw), poses, intended);
-    const double whole = true_jitter(plan_recorded_path(raw, PlannerOptions{}, 0.08, kSize), poses, intended);
+    const double whole =
+        true_jitter(plan_recorded_path(raw, PlannerOptions{}, 0.08, kSize), poses, intended);
     EXPECT_LT(whole, windowed);
 }
 
@@ -259,7 +268,8 @@ TEST(BudgetClamp, KalmanAndMovingAverageStayInsideTheBudget) {
             const auto out = run(*s, raw);
             ASSERT_EQ(out.size(), raw.size());
             for (std::size_t i = 0; i < raw.size(); ++i)
-                EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << int(kind) << " L " << l << " " << i;
+                EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i]))))
+                    << int(kind) << " L " << l << " " << i;
         }
     }
 }

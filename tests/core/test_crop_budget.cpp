@@ -36,8 +36,8 @@ TEST(CropBudget, ClampMovesAPathIntoTheBudget) {
     const cv::Size size(640, 480);
     const CropBudget budget = CropBudget::for_frame(0.08, size);
     const RigidTransform raw{120.0, -40.0, 0.05};
-    for (const RigidTransform& smoothed :
-         {RigidTransform{0, 0, 0}, RigidTransform{200, 10, -0.1}, RigidTransform{121, -41, 0.051}}) {
+    for (const RigidTransform& smoothed : {RigidTransform{0, 0, 0}, RigidTransform{200, 10, -0.1},
+                                           RigidTransform{121, -41, 0.051}}) {
         const RigidTransform s = within_budget(smoothed, raw, budget);
         EXPECT_TRUE(budget.holds(compose(s, inverse(raw))));
     }

@@ -72,7 +72,8 @@ TEST(Factory, SmootherKindsAndTheirLookahead) {
     c.lookahead_frames = 0;  // at least 1: the deck's 3-frame boxcar
     auto m = make_smoother(c);
     ASSERT_TRUE(is<BudgetClamp>(m));
-    EXPECT_NE(dynamic_cast<const MovingAverageSmoother*>(&static_cast<BudgetClamp&>(*m).inner()), nullptr);
+    EXPECT_NE(dynamic_cast<const MovingAverageSmoother*>(&static_cast<BudgetClamp&>(*m).inner()),
+              nullptr);
     EXPECT_EQ(m->lookahead_frames(), 1);
     c.smoother = SmootherKind::Planner;
     c.lookahead_frames = 15;

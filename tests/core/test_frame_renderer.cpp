@@ -61,7 +61,8 @@ std::vector<cv::Mat> blank_like(const std::vector<cv::Mat>& in) {
 }
 
 std::vector<cv::Mat> render(FrameRenderer& r, BorderKind kind, const FrameResult& result,
-                            const std::vector<cv::Mat>& in, const std::vector<PlaneFormat>& formats) {
+                            const std::vector<cv::Mat>& in,
+                            const std::vector<PlaneFormat>& formats) {
     std::vector<cv::Mat> out = blank_like(in);
     r.render(AffineCompensator(), kind, result, in, out, kSize, formats);
     return out;
@@ -87,7 +88,8 @@ TEST(FrameRenderer, BlackFillsEachPlaneWithItsBlack) {
     const Frame f = i420(1);
     FrameRenderer r;
     // 8 px right, 6 px up: columns 0..7 and rows 58..63 have no source.
-    const auto out = render(r, BorderKind::Black, result_with({8, -6, 0}), f.planes, i420_formats());
+    const auto out =
+        render(r, BorderKind::Black, result_with({8, -6, 0}), f.planes, i420_formats());
     const cv::Mat& y = out[0];
     EXPECT_EQ(count_value(y(cv::Rect(0, 0, 8, 64)), 16), 8 * 64);
     EXPECT_EQ(count_value(y(cv::Rect(0, 58, 96, 6)), 16), 96 * 6);
@@ -96,7 +98,9 @@ TEST(FrameRenderer, BlackFillsEachPlaneWithItsBlack) {
         EXPECT_EQ(count_value(out[p](cv::Rect(0, 0, 4, 32)), 128), 4 * 32);
         EXPECT_EQ(count_value(out[p](cv::Rect(0, 29, 48, 3)), 128), 48 * 3);
         // the rest is the input plane moved by (4, -3)
-        EXPECT_EQ(cv::norm(out[p](cv::Rect(4, 0, 44, 29)), f.planes[p](cv::Rect(0, 3, 44, 29)), cv::NORM_INF), 0.0);
+        EXPECT_EQ(cv::norm(out[p](cv::Rect(4, 0, 44, 29)), f.planes[p](cv::Rect(0, 3, 44, 29)),
+                           cv::NORM_INF),
+                  0.0);
     }
     // the covered part is the input, moved
     EXPECT_EQ(y.at<uchar>(10, 20), f.planes[0].at<uchar>(16, 12));
@@ -105,7 +109,8 @@ TEST(FrameRenderer, BlackFillsEachPlaneWithItsBlack) {
 TEST(FrameRenderer, ReplicateCopiesTheEdgePixel) {
     const Frame f = i420(2);
     FrameRenderer r;
-    const auto out = render(r, BorderKind::Replicate, result_with({8, 0, 0}), f.planes, i420_formats());
+    const auto out =
+        render(r, BorderKind::Replicate, result_with({8, 0, 0}), f.planes, i420_formats());
     for (int row = 0; row < kSize.height; ++row)
         for (int x = 0; x < 8; ++x)
             ASSERT_EQ(out[0].at<uchar>(row, x), f.planes[0].at<uchar>(row, 0)) << row << "," << x;
@@ -118,7 +123,8 @@ TEST(FrameRenderer, ReflectMirrorsAboutTheEdgePixel) {
     const Frame f = i420(3);
     FrameRenderer r;
     // down by 6: output row y < 6 shows input row 6 - y (BORDER_REFLECT_101)
-    const auto out = render(r, BorderKind::Reflect, result_with({0, 6, 0}), f.planes, i420_formats());
+    const auto out =
+        render(r, BorderKind::Reflect, result_with({0, 6, 0}), f.planes, i420_formats());
     for (int y = 0; y < 6; ++y)
         for (int x = 0; x < kSize.width; ++x)
             ASSERT_EQ(out[0].at<uchar>(y, x), f.planes[0].at<uchar>(6 - y, x)) << y << "," << x;
@@ -149,7 +155,8 @@ TEST(FrameRenderer, ReplicateAndReflectLeaveNoBlackUnderRotation) {
 TEST(FrameRenderer, FillPreviousWithoutAPreviousFrameIsBlack) {
     const Frame f = i420(5);
     FrameRenderer r;
-    const auto out = render(r, BorderKind::FillPrevious, result_with({6, 0, 0}), f.planes, i420_formats());
+    const auto out =
+        render(r, BorderKind::FillPrevious, result_with({6, 0, 0}), f.planes, i420_formats());
     EXPECT_EQ(count_value(out[0](cv::Rect(0, 0, 6, 64)), 16), 6 * 64);
 }
 
@@ -158,10 +165,11 @@ TEST(FrameRenderer, FillPreviousWithoutAPreviousFrameIsBlack) {
 TEST(FrameRenderer, FillPreviousTakesThePreviousOutputPixels) {
     const Frame a = i420(6), b = i420(7);
     FrameRenderer r;
-    const auto first = render(r, BorderKind::FillPrevious, result_with({}), a.planes, i420_formats());
+    const auto first =
+        render(r, BorderKind::FillPrevious, result_with({}), a.planes, i420_formats());
     // camera moved: content 10 px left; the correction puts it back
-    const auto second =
-        render(r, BorderKind::FillPrevious, result_with({10, 0, 0}, {-10, 0, 0}), b.planes, i420_formats());
+    const auto second = render(r, BorderKind::FillPrevious, result_with({10, 0, 0}, {-10, 0, 0}),
+                               b.planes, i420_formats());
     for (int y = 0; y < kSize.height; ++y)
         for (int x = 0; x < 10; ++x)
             ASSERT_EQ(second[0].at<uchar>(y, x), first[0].at<uchar>(y, x)) << y << "," << x;
@@ -178,11 +186,12 @@ TEST(FrameRenderer, FillPreviousTakesThePreviousOutputPixels) {
 TEST(FrameRenderer, FillPreviousFollowsTheChangeOfTheView) {
     const Frame a = i420(8), b = i420(9);
     FrameRenderer r;
-    const auto first = render(r, BorderKind::FillPrevious, result_with({}), a.planes, i420_formats());
+    const auto first =
+        render(r, BorderKind::FillPrevious, result_with({}), a.planes, i420_formats());
     // content moved 10 px left, the correction brings back 6: the view
     // moved 4 px left, so previous-output pixel x + 4 appears at x
-    const auto second =
-        render(r, BorderKind::FillPrevious, result_with({6, 0, 0}, {-10, 0, 0}), b.planes, i420_formats());
+    const auto second = render(r, BorderKind::FillPrevious, result_with({6, 0, 0}, {-10, 0, 0}),
+                               b.planes, i420_formats());
     for (int y = 0; y < kSize.height; ++y)
         for (int x = 0; x < 6; ++x)
             ASSERT_EQ(second[0].at<uchar>(y, x), first[0].at<uchar>(y, x + 4)) << y << "," << x;
@@ -199,11 +208,13 @@ TEST(FrameRenderer, FillPreviousLeavesNoDarkSeam) {
     const std::vector<cv::Mat> b = {cv::Mat(kSize, CV_8UC1, cv::Scalar(100)),
                                     cv::Mat(kSize / 2, CV_8UC1, cv::Scalar(60)),
                                     cv::Mat(kSize / 2, CV_8UC1, cv::Scalar(200))};
-    for (const RigidTransform& c : {RigidTransform{5.4, -3.6, rad_from_deg(0.7)}, RigidTransform{-5.4, 3.6, 0},
-                                    RigidTransform{-5.6, -3.3, rad_from_deg(-0.4)}}) {
+    for (const RigidTransform& c :
+         {RigidTransform{5.4, -3.6, rad_from_deg(0.7)}, RigidTransform{-5.4, 3.6, 0},
+          RigidTransform{-5.6, -3.3, rad_from_deg(-0.4)}}) {
         FrameRenderer r;
         render(r, BorderKind::FillPrevious, result_with({}), a, i420_formats());
-        const auto second = render(r, BorderKind::FillPrevious, result_with(c, inverse(c)), b, i420_formats());
+        const auto second =
+            render(r, BorderKind::FillPrevious, result_with(c, inverse(c)), b, i420_formats());
         for (std::size_t p = 0; p < second.size(); ++p) {
             const int mine = int(b[p].at<uchar>(0, 0)), previous = int(a[p].at<uchar>(0, 0));
             const int n = count_value(second[p], mine) + count_value(second[p], previous);
@@ -221,14 +232,15 @@ TEST(FrameRenderer, FillPreviousForgetsAcrossARestart) {
     FrameRenderer r;
     render(r, BorderKind::FillPrevious, result_with({}), a.planes, i420_formats());
     const auto second =
-        render(r, BorderKind::FillPrevious, result_with({10, 0, 0}, {-10, 0, 0}, false), b.planes, i420_formats());
+        render(r, BorderKind::FillPrevious, result_with({10, 0, 0}, {-10, 0, 0}, false), b.planes,
+               i420_formats());
     EXPECT_EQ(count_value(second[0](cv::Rect(0, 0, 10, 64)), 16), 10 * 64);
     // and so does reset()
     FrameRenderer s;
     render(s, BorderKind::FillPrevious, result_with({}), a.planes, i420_formats());
     s.reset();
-    const auto third =
-        render(s, BorderKind::FillPrevious, result_with({10, 0, 0}, {-10, 0, 0}), b.planes, i420_formats());
+    const auto third = render(s, BorderKind::FillPrevious, result_with({10, 0, 0}, {-10, 0, 0}),
+                              b.planes, i420_formats());
     EXPECT_EQ(count_value(third[0](cv::Rect(0, 0, 10, 64)), 16), 10 * 64);
 }
 
@@ -237,6 +249,7 @@ TEST(FrameRenderer, RejectsMismatchedPlaneLists) {
     FrameRenderer r;
     std::vector<cv::Mat> out = blank_like(a.planes);
     std::vector<PlaneFormat> two(i420_formats().begin(), i420_formats().begin() + 2);
-    EXPECT_THROW(r.render(AffineCompensator(), BorderKind::Black, result_with({}), a.planes, out, kSize, two),
+    EXPECT_THROW(r.render(AffineCompensator(), BorderKind::Black, result_with({}), a.planes, out,
+                          kSize, two),
                  std::invalid_argument);
 }

@@ -13,8 +13,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "disstab/stabilizer.hpp"
-#include "path_metrics.hpp"
 #include "hard_scene_frames.hpp"
+#include "path_metrics.hpp"
 
 using namespace disstab;
 using namespace disstab::test;
@@ -78,11 +78,16 @@ const MethodKind kMethods[] = {MethodKind::KMeans, MethodKind::Block, MethodKind
 
 std::string name(MethodKind m) {
     switch (m) {
-    case MethodKind::KMeans: return "kmeans";
-    case MethodKind::Block: return "block";
-    case MethodKind::Phase: return "phase";
-    case MethodKind::Harris: return "harris";
-    case MethodKind::Anisotropy: return "anisotropy";
+        case MethodKind::KMeans:
+            return "kmeans";
+        case MethodKind::Block:
+            return "block";
+        case MethodKind::Phase:
+            return "phase";
+        case MethodKind::Harris:
+            return "harris";
+        case MethodKind::Anisotropy:
+            return "anisotropy";
     }
     return "?";
 }

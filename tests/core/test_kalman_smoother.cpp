@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "smoothing/kalman_smoother.hpp"
 #include "path_metrics.hpp"
+#include "smoothing/kalman_smoother.hpp"
 #include "synthetic/synthetic_scene.hpp"
 
 using namespace disstab;
@@ -31,7 +31,9 @@ double rms_x(const std::vector<RigidTransform>& a, const std::vector<RigidTransf
 
 }  // namespace
 
-TEST(KalmanSmoother, IsCausal) { EXPECT_EQ(KalmanSmoother({}).lookahead_frames(), 0); }
+TEST(KalmanSmoother, IsCausal) {
+    EXPECT_EQ(KalmanSmoother({}).lookahead_frames(), 0);
+}
 
 TEST(KalmanSmoother, ZeroMotionGivesZeroPath) {
     KalmanSmoother k({});
@@ -118,7 +120,8 @@ TEST(KalmanSmoother, LookaheadSmoothsMoreAndLagsLess) {
     // Jitter alone, and a pan starting from rest alone: a fixed-lag smoother
     // of 5 frames (with 4x the process noise) beats the causal default on
     // both, which no causal setting can (docs/smoothing.md).
-    auto run_all = [](const KalmanOptions& o, int lookahead, const std::vector<RigidTransform>& raw) {
+    auto run_all = [](const KalmanOptions& o, int lookahead,
+                      const std::vector<RigidTransform>& raw) {
         KalmanSmoother k(o, lookahead);
         std::vector<double> out;
         for (const auto& p : raw) {
@@ -139,7 +142,8 @@ TEST(KalmanSmoother, LookaheadSmoothsMoreAndLagsLess) {
     const KalmanOptions causal_options;
     KalmanOptions lag_options;
     lag_options.process_noise = 4 * causal_options.process_noise;
-    const auto causal_j = run_all(causal_options, 0, jitter), lag_j = run_all(lag_options, 5, jitter);
+    const auto causal_j = run_all(causal_options, 0, jitter),
+               lag_j = run_all(lag_options, 5, jitter);
     const auto causal_p = run_all(causal_options, 0, pan), lag_p = run_all(lag_options, 5, pan);
     ASSERT_EQ(lag_j.size(), jitter.size());
     ASSERT_EQ(lag_p.size(), pan.size());

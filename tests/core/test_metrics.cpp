@@ -5,8 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -366,15 +366,16 @@ TEST(MetricsRobust, UsableTransformRejectsDegenerateFits) {
     // ... but the same matrix has no corner to blow up without a frame size.
     EXPECT_TRUE(m::usable_transform(cv::Matx33d(1, 0, 0, 0, 1, 0, 0, -1.2 / 480, 1), {}));
     EXPECT_FALSE(m::usable_transform(cv::Matx33d(1, 2, 0, 0.5, 1, 0, 0, 0, 1), size));  // singular
-    EXPECT_FALSE(m::usable_transform(cv::Matx33d(-1, 0, 0, 0, 1, 0, 0, 0, 1), size));  // mirror
-    EXPECT_FALSE(m::usable_transform(cv::Matx33d(8, 0, 0, 0, 1, 0, 0, 0, 1), size));   // 8:1 stretch
-    EXPECT_FALSE(m::usable_transform(cv::Matx33d(1, 0, 0, 0, 1, 0, 0, 0, 0), size));   // h22 = 0
+    EXPECT_FALSE(m::usable_transform(cv::Matx33d(-1, 0, 0, 0, 1, 0, 0, 0, 1), size));   // mirror
+    EXPECT_FALSE(m::usable_transform(cv::Matx33d(8, 0, 0, 0, 1, 0, 0, 0, 1), size));  // 8:1 stretch
+    EXPECT_FALSE(m::usable_transform(cv::Matx33d(1, 0, 0, 0, 1, 0, 0, 0, 0), size));  // h22 = 0
     EXPECT_FALSE(m::usable_transform(
         cv::Matx33d(std::numeric_limits<double>::quiet_NaN(), 0, 0, 0, 1, 0, 0, 0, 1), size));
 
     const double c30 = std::cos(kPi / 6), s30 = std::sin(kPi / 6);
     EXPECT_TRUE(m::plausible_motion(cv::Matx33d(c30, -s30, 5, s30, c30, -3, 0, 0, 1), size));
-    EXPECT_FALSE(m::plausible_motion(cv::Matx33d(0.5, -0.87, 0, 0.87, 0.5, 0, 0, 0, 1), size));  // 60°
+    EXPECT_FALSE(
+        m::plausible_motion(cv::Matx33d(0.5, -0.87, 0, 0.87, 0.5, 0, 0, 0, 1), size));  // 60°
     EXPECT_FALSE(m::plausible_motion(cv::Matx33d(3, 0, 0, 0, 3, 0, 0, 0, 1), size));
     EXPECT_FALSE(m::plausible_motion(cv::Matx33d(1, 0, 900, 0, 1, 0, 0, 0, 1), size));
 }
@@ -551,11 +552,12 @@ TEST(MetricsTruth, TrueJitterFromCorrections) {
     for (int t = 0; t < n; ++t) {
         none[t].frame = perfect[t].frame = half[t].frame = t;
         none[t].has_correction = perfect[t].has_correction = half[t].has_correction = true;
-        perfect[t].correction.x_px = -truth[t].pose.x_px;      // removes the jitter exactly
-        half[t].correction.x_px = -0.5 * truth[t].pose.x_px;   // removes half of it
+        perfect[t].correction.x_px = -truth[t].pose.x_px;     // removes the jitter exactly
+        half[t].correction.x_px = -0.5 * truth[t].pose.x_px;  // removes half of it
     }
     auto run = [&](const std::vector<m::MotionRow>& motion) {
-        const auto shown = m::output_vs_intended(truth, m::corrections_as_matrices(motion, n, kSize), kSize);
+        const auto shown =
+            m::output_vs_intended(truth, m::corrections_as_matrices(motion, n, kSize), kSize);
         return std::make_pair(m::high_pass_corner_rms(shown, kSize)->rms_px,
                               m::low_pass_corner_rms(shown, kSize)->rms_px);
     };
@@ -577,10 +579,12 @@ TEST(MetricsTruth, FollowErrorOfADriftingOutput) {
         motion[t].has_correction = true;
         motion[t].correction.x_px = 5.0 + 0.1 * t;
     }
-    const auto shown = m::output_vs_intended(truth, m::corrections_as_matrices(motion, n, kSize), kSize);
+    const auto shown =
+        m::output_vs_intended(truth, m::corrections_as_matrices(motion, n, kSize), kSize);
     // The moving average keeps a ramp; frames 15..44 count; minus the mean:
     // 0.1 (t - 29.5), RMS 0.1 sqrt((30^2 - 1) / 12).
-    EXPECT_NEAR(m::low_pass_corner_rms(shown, kSize)->rms_px, 0.1 * std::sqrt((900.0 - 1) / 12), 1e-9);
+    EXPECT_NEAR(m::low_pass_corner_rms(shown, kSize)->rms_px, 0.1 * std::sqrt((900.0 - 1) / 12),
+                1e-9);
     EXPECT_NEAR(m::high_pass_corner_rms(shown, kSize)->rms_px, 0.0, 1e-9);
 }
 
@@ -605,7 +609,6 @@ TEST(MetricsTruth, AnalyserUsesTruthAndMotion) {
     EXPECT_LT(*r.follow_error_px, 0.5);
     ASSERT_TRUE(r.estimation);
     EXPECT_NEAR(r.estimation->translation_rms_px, 0.25, 1e-9);
-
 }
 
 TEST(MetricsTruth, CleanRegistrationMeasuresTrueJitter) {

@@ -23,11 +23,16 @@ const std::vector<MethodKind> kMethods = {MethodKind::KMeans, MethodKind::Block,
 
 const char* name_of(MethodKind m) {
     switch (m) {
-    case MethodKind::KMeans: return "kmeans";
-    case MethodKind::Block: return "block";
-    case MethodKind::Phase: return "phase";
-    case MethodKind::Harris: return "harris";
-    case MethodKind::Anisotropy: return "anisotropy";
+        case MethodKind::KMeans:
+            return "kmeans";
+        case MethodKind::Block:
+            return "block";
+        case MethodKind::Phase:
+            return "phase";
+        case MethodKind::Harris:
+            return "harris";
+        case MethodKind::Anisotropy:
+            return "anisotropy";
     }
     return "?";
 }
@@ -62,7 +67,8 @@ MotionEstimate estimate(const synth::SyntheticScene& scene, const RigidTransform
 // A frame of `plane` seen through the similarity (zoom, angle) about the
 // frame centre then shifted by t: plane point x appears at
 // zoom R (x - pc) + c + t.
-cv::Mat similar_view(const cv::Mat& plane, cv::Size size, double zoom, double angle_rad, cv::Point2d t) {
+cv::Mat similar_view(const cv::Mat& plane, cv::Size size, double zoom, double angle_rad,
+                     cv::Point2d t) {
     const cv::Point2d c = frame_centre(size), pc = frame_centre(plane.size());
     const double a = std::cos(angle_rad) * zoom, b = std::sin(angle_rad) * zoom;
     const cv::Matx23d m(a, -b, c.x + t.x - (a * pc.x - b * pc.y),  //
@@ -89,9 +95,11 @@ TEST(MotionModel, TranslationIsExactlyRotationFreeAndUnbiased) {
         for (MethodKind m : kMethods) {
             const MotionEstimate e =
                 estimate(scene, pose0, pose1, config_for(m, MotionModel::Translation), flat_top);
-            std::printf("[ %-10s ] %s translation model: dx %+.3f dy %+.3f px (errors), angle %g, conf %.2f\n",
-                        name_of(m), flat_top ? "sky " : "full", e.motion.dx_px - truth.dx_px,
-                        e.motion.dy_px - truth.dy_px, e.motion.angle_rad, e.confidence);
+            std::printf(
+                "[ %-10s ] %s translation model: dx %+.3f dy %+.3f px (errors), angle %g, conf "
+                "%.2f\n",
+                name_of(m), flat_top ? "sky " : "full", e.motion.dx_px - truth.dx_px,
+                e.motion.dy_px - truth.dy_px, e.motion.angle_rad, e.confidence);
             EXPECT_TRUE(e.ok) << name_of(m) << (flat_top ? " sky" : "");
             EXPECT_EQ(e.motion.angle_rad, 0.0) << name_of(m);
             EXPECT_EQ(e.scale, 1.0) << name_of(m);
@@ -108,8 +116,10 @@ TEST(MotionModel, RigidFindsTheRotationTranslationLeavesOut) {
     const RigidTransform pose1 = compose(RigidTransform{3.0, -2.0, rad_from_deg(1.2)}, pose0);
     const RigidTransform truth = synth::motion_between(pose0, pose1);
     for (MethodKind m : kMethods) {
-        const MotionEstimate e = estimate(scene, pose0, pose1, config_for(m, MotionModel::Rigid), false);
-        EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.1) << name_of(m);
+        const MotionEstimate e =
+            estimate(scene, pose0, pose1, config_for(m, MotionModel::Rigid), false);
+        EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.1)
+            << name_of(m);
         EXPECT_EQ(e.scale, 1.0) << name_of(m);
     }
 }
@@ -153,9 +163,11 @@ TEST(MotionModel, SimilarityWithHarrisRecoversAKnownZoom) {
         const auto r = stab.pop();
         ASSERT_TRUE(r);
         const MotionEstimate& e = r->estimate;
-        std::printf("[ harris     ] zoom %.3f: estimated %.5f, dx %+.3f dy %+.3f angle %+.4f deg (errors)\n",
-                    zoom, e.scale, e.motion.dx_px - shift.x / zoom, e.motion.dy_px - shift.y / zoom,
-                    deg_from_rad(e.motion.angle_rad) - 0.6);
+        std::printf(
+            "[ harris     ] zoom %.3f: estimated %.5f, dx %+.3f dy %+.3f angle %+.4f deg "
+            "(errors)\n",
+            zoom, e.scale, e.motion.dx_px - shift.x / zoom, e.motion.dy_px - shift.y / zoom,
+            deg_from_rad(e.motion.angle_rad) - 0.6);
         ASSERT_TRUE(e.ok);
         EXPECT_NEAR(e.scale, zoom, 0.002);
         EXPECT_NEAR(e.motion.dx_px, shift.x / zoom, 0.2);
@@ -164,8 +176,9 @@ TEST(MotionModel, SimilarityWithHarrisRecoversAKnownZoom) {
         EXPECT_NEAR(r->raw_zoom, zoom, 0.002);
         // The content point p of frame a appears at c + s (R (p - c) + t) in b.
         const cv::Point2d c = frame_centre(size), p(40, 300);
-        const cv::Point2d want(c.x + zoom * (std::cos(angle) * (p.x - c.x) - std::sin(angle) * (p.y - c.y)) + shift.x,
-                               c.y + zoom * (std::sin(angle) * (p.x - c.x) + std::cos(angle) * (p.y - c.y)) + shift.y);
+        const cv::Point2d want(
+            c.x + zoom * (std::cos(angle) * (p.x - c.x) - std::sin(angle) * (p.y - c.y)) + shift.x,
+            c.y + zoom * (std::sin(angle) * (p.x - c.x) + std::cos(angle) * (p.y - c.y)) + shift.y);
         const cv::Point2d got = apply(ZoomedTransform{e.motion, e.scale}, p, c);
         EXPECT_NEAR(got.x, want.x, 0.3);
         EXPECT_NEAR(got.y, want.y, 0.3);
@@ -207,9 +220,12 @@ TEST(MotionModel, SimilarityElsewhereIsRigid) {
     const synth::SyntheticScene scene({640, 480}, 21);
     const RigidTransform pose0{0, 0, 0}, pose1{3.0, -2.0, rad_from_deg(0.8)};
     const RigidTransform truth = synth::motion_between(pose0, pose1);
-    for (MethodKind m : {MethodKind::KMeans, MethodKind::Block, MethodKind::Phase, MethodKind::Anisotropy}) {
-        const MotionEstimate e = estimate(scene, pose0, pose1, config_for(m, MotionModel::Similarity), false);
+    for (MethodKind m :
+         {MethodKind::KMeans, MethodKind::Block, MethodKind::Phase, MethodKind::Anisotropy}) {
+        const MotionEstimate e =
+            estimate(scene, pose0, pose1, config_for(m, MotionModel::Similarity), false);
         EXPECT_EQ(e.scale, 1.0) << name_of(m);
-        EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.1) << name_of(m);
+        EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.1)
+            << name_of(m);
     }
 }

@@ -33,10 +33,10 @@ TEST(MovingAverageSmoother, BoxcarOfThreeIsTheDeckFilter) {
     std::vector<double> out;
     while (auto p = s.pop_smoothed()) out.push_back(p->dx_px);
     ASSERT_EQ(out.size(), 5u);
-    EXPECT_DOUBLE_EQ(out[0], 0);             // window shrinks to the frame itself
-    EXPECT_DOUBLE_EQ(out[1], 0);             // (0 + 3 - 3) / 3
-    EXPECT_DOUBLE_EQ(out[2], 2);             // (3 - 3 + 6) / 3
-    EXPECT_DOUBLE_EQ(out[3], 1);             // (-3 + 6 + 0) / 3
+    EXPECT_DOUBLE_EQ(out[0], 0);  // window shrinks to the frame itself
+    EXPECT_DOUBLE_EQ(out[1], 0);  // (0 + 3 - 3) / 3
+    EXPECT_DOUBLE_EQ(out[2], 2);  // (3 - 3 + 6) / 3
+    EXPECT_DOUBLE_EQ(out[3], 1);  // (-3 + 6 + 0) / 3
     EXPECT_DOUBLE_EQ(out[4], 0);
 }
 

@@ -15,18 +15,21 @@ namespace {
 
 // The objective, evaluated directly from its definition.
 double objective(const PathProblem& pb, const std::vector<double>& p) {
-    std::vector<double> all(pb.history.end() - std::min<std::ptrdiff_t>(3, pb.history.size()), pb.history.end());
+    std::vector<double> all(pb.history.end() - std::min<std::ptrdiff_t>(3, pb.history.size()),
+                            pb.history.end());
     const int past = int(all.size());
     all.insert(all.end(), p.begin(), p.end());
     double f = 0;
-    for (std::size_t k = 0; k < p.size(); ++k) f += pb.weights.follow * std::pow(p[k] - pb.ref[k], 2);
+    for (std::size_t k = 0; k < p.size(); ++k)
+        f += pb.weights.follow * std::pow(p[k] - pb.ref[k], 2);
     const double w[4] = {0, pb.weights.velocity, pb.weights.acceleration, pb.weights.jerk};
     for (int i = 1; i < int(all.size()); ++i) {
-        if (i >= past) {} // every difference touching a variable counts
+        if (i >= past) {}  // every difference touching a variable counts
         const double d1 = all[i] - all[i - 1];
         if (i >= past) f += w[1] * d1 * d1;
         if (i >= 2 && i >= past) f += w[2] * std::pow(all[i] - 2 * all[i - 1] + all[i - 2], 2);
-        if (i >= 3 && i >= past) f += w[3] * std::pow(all[i] - 3 * all[i - 1] + 3 * all[i - 2] - all[i - 3], 2);
+        if (i >= 3 && i >= past)
+            f += w[3] * std::pow(all[i] - 3 * all[i - 1] + 3 * all[i - 2] - all[i - 3], 2);
     }
     return f;
 }
@@ -68,7 +71,8 @@ TEST(PathQp, UnboundedMatchesTheNormalEquations) {
             eij[j] += 1;
             std::vector<double> ej(n, 0.0);
             ej[j] = 1;
-            h.at<double>(i, j) = objective(pb, eij) - fi - objective(pb, ej) + f0;  // = H_ij (+H_ii on i==j handled below)
+            h.at<double>(i, j) = objective(pb, eij) - fi - objective(pb, ej) +
+                                 f0;  // = H_ij (+H_ii on i==j handled below)
         }
     }
     for (int i = 0; i < n; ++i) {

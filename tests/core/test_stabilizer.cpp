@@ -249,7 +249,8 @@ TEST(Stabilizer, SceneCutHoldsThePathInsteadOfSwinging) {
             if (i == 15) {
                 EXPECT_FALSE(r.estimate.ok) << "method " << int(method);
                 EXPECT_TRUE(r.estimate.motion.is_identity());
-                EXPECT_LT(std::hypot(r.correction.dx_px - before.dx_px, r.correction.dy_px - before.dy_px),
+                EXPECT_LT(std::hypot(r.correction.dx_px - before.dx_px,
+                                     r.correction.dy_px - before.dy_px),
                           2.0)
                     << "method " << int(method);
             }

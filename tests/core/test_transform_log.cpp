@@ -27,7 +27,8 @@ namespace {
 
 std::string temp_path(const std::string& name) {
     const char* dir = std::getenv("TMPDIR");
-    return std::string(dir && *dir ? dir : "/tmp") + "/disstab-test-" + std::to_string(::getpid()) + "-" + name;
+    return std::string(dir && *dir ? dir : "/tmp") + "/disstab-test-" + std::to_string(::getpid()) +
+           "-" + name;
 }
 
 struct TempFile {
@@ -64,7 +65,8 @@ FrameResult random_result(std::mt19937& rng, std::uint64_t index, cv::Size size)
     return r;
 }
 
-void expect_near(const RigidTransform& a, const RigidTransform& b, double tol, const std::string& what) {
+void expect_near(const RigidTransform& a, const RigidTransform& b, double tol,
+                 const std::string& what) {
     EXPECT_NEAR(a.dx_px, b.dx_px, tol) << what;
     EXPECT_NEAR(a.dy_px, b.dy_px, tol) << what;
     EXPECT_NEAR(a.angle_rad, b.angle_rad, tol) << what;
@@ -164,13 +166,16 @@ TEST(TransformLog, TheFileIsTheDocumentedCsv) {
         w.write(r);
     }
     const std::string text = read_text(f.path);
-    EXPECT_EQ(text,
-              "# disstab transform v1 640x480\n"
-              "pts_ns,frame,dx,dy,dtheta_deg,confidence,smoothed_x,smoothed_y,smoothed_theta_deg,"
-              "raw_x,raw_y,raw_theta_deg,correction_x,correction_y,correction_theta_deg,zoom,analysed\n"
-              "100000000,3,0.01,-0.01,0.5,0.75,0,0,0,0,0,0,-0.050000000000000003,0.050000000000000003,-1,1.25,1\n"
-              "# disstab transform v1 320x240\n"
-              "100000000,4,0.02,-0.02,0.5,0.75,0,0,0,0,0,0,-0.10000000000000001,0.10000000000000001,-1,1.25,1\n");
+    EXPECT_EQ(
+        text,
+        "# disstab transform v1 640x480\n"
+        "pts_ns,frame,dx,dy,dtheta_deg,confidence,smoothed_x,smoothed_y,smoothed_theta_deg,"
+        "raw_x,raw_y,raw_theta_deg,correction_x,correction_y,correction_theta_deg,zoom,analysed\n"
+        "100000000,3,0.01,-0.01,0.5,0.75,0,0,0,0,0,0,-0.050000000000000003,0.050000000000000003,-1,"
+        "1.25,1\n"
+        "# disstab transform v1 320x240\n"
+        "100000000,4,0.02,-0.02,0.5,0.75,0,0,0,0,0,0,-0.10000000000000001,0.10000000000000001,-1,1."
+        "25,1\n");
     const TransformLog log = TransformLog::read(f.path);
     EXPECT_EQ(log.size(), cv::Size(640, 480));
     ASSERT_EQ(log.records().size(), 2u);
@@ -178,13 +183,14 @@ TEST(TransformLog, TheFileIsTheDocumentedCsv) {
 
 TEST(TransformLog, FindsByTimestampWithinAMillisecondElseByIndex) {
     TempFile f("find.csv");
-    write_text(f.path,
-               "# disstab transform v1 64x48\n"
-               "pts_ns,frame,dx,dy,dtheta_deg,confidence,smoothed_x,smoothed_y,smoothed_theta_deg,"
-               "raw_x,raw_y,raw_theta_deg,correction_x,correction_y,correction_theta_deg,zoom,analysed\n"
-               "0,0,0,0,0,1,0,0,0,0,0,0,0.1,0,0,1,1\n"
-               "33333333,1,0,0,0,1,0,0,0,0,0,0,0.2,0,0,1,1\n"
-               "66666667,2,0,0,0,1,0,0,0,0,0,0,0.3,0,0,1,1\n");
+    write_text(
+        f.path,
+        "# disstab transform v1 64x48\n"
+        "pts_ns,frame,dx,dy,dtheta_deg,confidence,smoothed_x,smoothed_y,smoothed_theta_deg,"
+        "raw_x,raw_y,raw_theta_deg,correction_x,correction_y,correction_theta_deg,zoom,analysed\n"
+        "0,0,0,0,0,1,0,0,0,0,0,0,0.1,0,0,1,1\n"
+        "33333333,1,0,0,0,1,0,0,0,0,0,0,0.2,0,0,1,1\n"
+        "66666667,2,0,0,0,1,0,0,0,0,0,0,0.3,0,0,1,1\n");
     const TransformLog log = TransformLog::read(f.path);
     ASSERT_TRUE(log.has_pts());
     // by PTS, whatever the index says
@@ -200,12 +206,13 @@ TEST(TransformLog, FindsByTimestampWithinAMillisecondElseByIndex) {
 
     // a file without timestamps (-1) finds by index only
     TempFile g("find-nopts.csv");
-    write_text(g.path,
-               "# disstab transform v1 64x48\n"
-               "pts_ns,frame,dx,dy,dtheta_deg,confidence,smoothed_x,smoothed_y,smoothed_theta_deg,"
-               "raw_x,raw_y,raw_theta_deg,correction_x,correction_y,correction_theta_deg,zoom,analysed\n"
-               "-1,0,0,0,0,1,0,0,0,0,0,0,0.1,0,0,1,1\n"
-               "-1,1,0,0,0,1,0,0,0,0,0,0,0.2,0,0,1,1\n");
+    write_text(
+        g.path,
+        "# disstab transform v1 64x48\n"
+        "pts_ns,frame,dx,dy,dtheta_deg,confidence,smoothed_x,smoothed_y,smoothed_theta_deg,"
+        "raw_x,raw_y,raw_theta_deg,correction_x,correction_y,correction_theta_deg,zoom,analysed\n"
+        "-1,0,0,0,0,1,0,0,0,0,0,0,0.1,0,0,1,1\n"
+        "-1,1,0,0,0,1,0,0,0,0,0,0,0.2,0,0,1,1\n");
     const TransformLog nopts = TransformLog::read(g.path);
     EXPECT_FALSE(nopts.has_pts());
     EXPECT_DOUBLE_EQ(nopts.find(1, 33333333)->correction.dx_px, 0.2);
@@ -218,11 +225,11 @@ TEST(TransformLog, RefusesWhatIsNotATransformFile) {
         "raw_x,raw_y,raw_theta_deg,correction_x,correction_y,correction_theta_deg,zoom,analysed\n";
     const std::vector<std::string> bad = {
         "",                                                   // empty
-        "hello,world\n",                                     // no magic
-        "# disstab transform v1 64x48\n0,0,0\n",             // no column header
-        header + "0,0,0,0,0,1,0,0,0,0,0,0,0.1,0,0,1\n",      // 16 columns
-        header + "0,0,0,0,0,1,0,0,0,zero,0,0,0.1,0,0,1,1\n", // not a number
-        header + "0,-3,0,0,0,1,0,0,0,0,0,0,0.1,0,0,1,1\n",   // negative frame
+        "hello,world\n",                                      // no magic
+        "# disstab transform v1 64x48\n0,0,0\n",              // no column header
+        header + "0,0,0,0,0,1,0,0,0,0,0,0,0.1,0,0,1\n",       // 16 columns
+        header + "0,0,0,0,0,1,0,0,0,zero,0,0,0.1,0,0,1,1\n",  // not a number
+        header + "0,-3,0,0,0,1,0,0,0,0,0,0,0.1,0,0,1,1\n",    // negative frame
     };
     for (std::size_t i = 0; i < bad.size(); ++i) {
         TempFile f("bad" + std::to_string(i) + ".csv");
@@ -271,7 +278,8 @@ TEST(TransformLog, CorrectionModeAppliesTheFileAtAnotherSize) {
         EXPECT_NEAR(a.angle_rad, o.angle_rad, 1e-12) << i;
         EXPECT_EQ(applied[i].zoom, original[i].zoom);
         EXPECT_EQ(applied[i].analysed, original[i].analysed);
-        EXPECT_NEAR(applied[i].estimate.motion.dx_px, 2.0 * original[i].estimate.motion.dx_px, 1e-9);
+        EXPECT_NEAR(applied[i].estimate.motion.dx_px, 2.0 * original[i].estimate.motion.dx_px,
+                    1e-9);
         largest = std::max(largest, std::abs(o.dx_px));
     }
     EXPECT_GT(largest, 2.0) << "the clip needs corrections to compare";
@@ -329,7 +337,8 @@ TEST(TransformLog, ResmoothModeSmoothsTheFilesRawPath) {
     double differs = 0;
     for (std::size_t i = 0; i < frames.size(); ++i) {
         expect_near(offline[i].raw_path, original[i].raw_path, 1e-9, "raw path");
-        differs = std::max(differs, std::abs(offline[i].correction.dx_px - original[i].correction.dx_px));
+        differs =
+            std::max(differs, std::abs(offline[i].correction.dx_px - original[i].correction.dx_px));
     }
     EXPECT_GT(differs, 0.5);
 }
@@ -377,7 +386,8 @@ TEST(TransformLog, FramesWithoutARecordPassWithOneWarning) {
     StabilizerConfig read_cfg;
     read_cfg.transform_input = f.path;
     int warnings = 0;
-    Stabilizer stab(read_cfg, [&](LogLevel l, const std::string&) { warnings += l == LogLevel::Warning; });
+    Stabilizer stab(read_cfg,
+                    [&](LogLevel l, const std::string&) { warnings += l == LogLevel::Warning; });
     EXPECT_EQ(stab.latency_frames(), 0);
     int corrected = 0;
     for (std::size_t i = 0; i < frames.size(); ++i) {

@@ -33,7 +33,8 @@ double worst_corner_excess(const RigidTransform& c, double z, cv::Size size) {
     for (double x : {0.0, size.width - 1.0})
         for (double y : {0.0, size.height - 1.0}) {
             const cv::Point2d p = apply(back, {x, y}, centre);
-            worst = std::max({worst, -p.x, p.x - (size.width - 1.0), -p.y, p.y - (size.height - 1.0)});
+            worst =
+                std::max({worst, -p.x, p.x - (size.width - 1.0), -p.y, p.y - (size.height - 1.0)});
         }
     return worst;
 }
@@ -55,7 +56,9 @@ FrameResult result_with(const RigidTransform& correction, double zoom, cv::Size 
     return r;
 }
 
-int count_black(const cv::Mat& m) { return int(m.total()) - cv::countNonZero(m); }
+int count_black(const cv::Mat& m) {
+    return int(m.total()) - cv::countNonZero(m);
+}
 
 }  // namespace
 
@@ -123,7 +126,8 @@ TEST(ZoomPolicy, CropFromTheLimitsHidesEveryBorderOfTheRange) {
     std::vector<RigidTransform> corrections;
     for (double sx : {-1.0, 1.0})
         for (double sy : {-1.0, 1.0})
-            for (double sa : {-1.0, 1.0}) corrections.push_back({sx * 12, sy * 8, rad_from_deg(sa * 1.5)});
+            for (double sa : {-1.0, 1.0})
+                corrections.push_back({sx * 12, sy * 8, rad_from_deg(sa * 1.5)});
     for (int i = 0; i < 40; ++i)
         corrections.push_back({12 * u(rng), 8 * u(rng), rad_from_deg(1.5 * u(rng))});
     double first = 0;
@@ -139,12 +143,13 @@ TEST(ZoomPolicy, CropFromTheLimitsHidesEveryBorderOfTheRange) {
     EXPECT_GT(first, 1.0);
     // The zoom is that of the worst vertex of the box, not more.
     double worst = 1.0;
-    for (std::size_t i = 0; i < 8; ++i) worst = std::max(worst, covering_zoom(corrections[i], kSize, 2.0));
+    for (std::size_t i = 0; i < 8; ++i)
+        worst = std::max(worst, covering_zoom(corrections[i], kSize, 2.0));
     EXPECT_NEAR(first, worst, 1e-12);
     // Without the zoom the same corrections do show borders.
     std::vector<cv::Mat> ins{in}, outs{cv::Mat(kSize, CV_8UC1)};
-    renderer.render(comp, BorderKind::Black, result_with(corrections[0], 1.0, kSize), ins, outs, kSize,
-                    {{{}, cv::Scalar(0)}});
+    renderer.render(comp, BorderKind::Black, result_with(corrections[0], 1.0, kSize), ins, outs,
+                    kSize, {{{}, cv::Scalar(0)}});
     EXPECT_GT(count_black(outs[0]), 1000);
 }
 
@@ -158,9 +163,9 @@ TEST(ZoomPolicy, CropMeasuresOverTheWarmUpThenHolds) {
     std::normal_distribution<double> shift(0, 6), angle(0, 0.4);
     std::vector<double> needed, zooms;
     for (int i = 0; i < 200; ++i) {
-        const RigidTransform c = i < o.warmup_frames
-                                     ? RigidTransform{shift(rng), shift(rng), rad_from_deg(angle(rng))}
-                                     : RigidTransform{3 * shift(rng), 3 * shift(rng), 0};
+        const RigidTransform c =
+            i < o.warmup_frames ? RigidTransform{shift(rng), shift(rng), rad_from_deg(angle(rng))}
+                                : RigidTransform{3 * shift(rng), 3 * shift(rng), 0};
         if (i < o.warmup_frames) needed.push_back(covering_zoom(c, kSize, 1.5));
         zooms.push_back(policy.next({c, 1.0}, kSize));
         if (i > 0) {
@@ -172,7 +177,8 @@ TEST(ZoomPolicy, CropMeasuresOverTheWarmUpThenHolds) {
     for (int i = 100; i < 200; ++i) EXPECT_EQ(zooms[i], zooms[100]);
     std::sort(needed.begin(), needed.end());
     const double held = zooms.back();
-    const auto covered = std::count_if(needed.begin(), needed.end(), [&](double n) { return n <= held + 1e-12; });
+    const auto covered =
+        std::count_if(needed.begin(), needed.end(), [&](double n) { return n <= held + 1e-12; });
     EXPECT_GE(double(covered) / needed.size(), 0.93);
     EXPECT_LE(held, needed.back() + 1e-12) << "no more zoom than the largest measured";
     EXPECT_GT(held, 1.01);
@@ -200,14 +206,16 @@ TEST(ZoomPolicy, AdaptiveZoomChangesAtMostZoomSpeedPerFrame) {
             const double z = policy.next({c, 1.0}, kSize);
             if (i >= 20 && i < 300) max_needed = covering_zoom(c, kSize, 1.5);
             max_step = std::max(max_step, std::abs(z - previous));
-            EXPECT_LE(std::abs(z - previous), speed / 100 + 1e-12) << "speed " << speed << " frame " << i;
+            EXPECT_LE(std::abs(z - previous), speed / 100 + 1e-12)
+                << "speed " << speed << " frame " << i;
             EXPECT_GE(z, 1.0);
             previous = z;
             zooms.push_back(z);
         }
-        std::printf("adaptive-zoom zoom-speed=%.2f%%: max |dzoom|/frame = %.6f (bound %.6f), "
-                    "covering zoom of the step %.4f\n",
-                    speed, max_step, speed / 100, max_needed);
+        std::printf(
+            "adaptive-zoom zoom-speed=%.2f%%: max |dzoom|/frame = %.6f (bound %.6f), "
+            "covering zoom of the step %.4f\n",
+            speed, max_step, speed / 100, max_needed);
         EXPECT_GT(max_step, 0.9 * speed / 100) << "the step is big enough to use the full speed";
         const int frames_to_reach = int(std::ceil((max_needed - 1.0) / (speed / 100)));
         if (20 + frames_to_reach < 299) {
@@ -255,9 +263,10 @@ TEST(ZoomPolicy, AdaptiveZoomDoesNotPump) {
             }
             previous = z;
         }
-        std::printf("adaptive-zoom over %d frames of shake (seed %u): %d reversals, total variation %.3f, "
-                    "%d frames with a border, mean zoom %.4f, final %.4f\n",
-                    n, seed, reversals, variation, bordered, mean, previous);
+        std::printf(
+            "adaptive-zoom over %d frames of shake (seed %u): %d reversals, total variation %.3f, "
+            "%d frames with a border, mean zoom %.4f, final %.4f\n",
+            n, seed, reversals, variation, bordered, mean, previous);
         EXPECT_LT(reversals, 30) << seed;
         EXPECT_LT(bordered, n / 15) << seed;
         EXPECT_NEAR(previous, 1.0, 1e-12) << seed;

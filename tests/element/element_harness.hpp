@@ -43,7 +43,9 @@ struct Motion {
     disstab::RigidTransform correction() const {
         return {correction_x, correction_y, disstab::rad_from_deg(correction_theta)};
     }
-    disstab::RigidTransform path() const { return {path_x, path_y, disstab::rad_from_deg(path_theta)}; }
+    disstab::RigidTransform path() const {
+        return {path_x, path_y, disstab::rad_from_deg(path_theta)};
+    }
     disstab::RigidTransform smoothed() const {
         return {smoothed_x, smoothed_y, disstab::rad_from_deg(smoothed_theta)};
     }
@@ -54,9 +56,21 @@ struct Motion {
 /// The gdouble fields every `disstab` message carries.
 inline const std::vector<const char*>& motion_double_fields() {
     static const std::vector<const char*> fields = {
-        "dx",           "dy",           "dtheta",         "confidence", "correction-x",
-        "correction-y", "correction-theta", "path-x",     "path-y",     "path-theta",
-        "smoothed-x",   "smoothed-y",   "smoothed-theta", "zoom",       "dzoom",
+        "dx",
+        "dy",
+        "dtheta",
+        "confidence",
+        "correction-x",
+        "correction-y",
+        "correction-theta",
+        "path-x",
+        "path-y",
+        "path-theta",
+        "smoothed-x",
+        "smoothed-y",
+        "smoothed-theta",
+        "zoom",
+        "dzoom",
     };
     return fields;
 }
@@ -65,22 +79,27 @@ inline const std::vector<const char*>& motion_double_fields() {
 /// finite (no NaN, no inf) and the confidence is within 0..1.
 inline Motion parse_motion(const GstStructure* s) {
     for (const char* f : {"timestamp", "stream-time", "running-time"})
-        fail_unless(gst_structure_has_field_typed(s, f, G_TYPE_UINT64), "field %s missing or not a guint64", f);
+        fail_unless(gst_structure_has_field_typed(s, f, G_TYPE_UINT64),
+                    "field %s missing or not a guint64", f);
     for (const char* f : {"analysed", "reanchored", "limited"})
-        fail_unless(gst_structure_has_field_typed(s, f, G_TYPE_BOOLEAN), "field %s missing or not a gboolean", f);
+        fail_unless(gst_structure_has_field_typed(s, f, G_TYPE_BOOLEAN),
+                    "field %s missing or not a gboolean", f);
     // Every gdouble of the message, also fields added after this test was
     // written, must be finite.
     for (int i = 0; i < gst_structure_n_fields(s); ++i) {
         const char* name = gst_structure_nth_field_name(s, i);
         const GValue* v = gst_structure_get_value(s, name);
         if (G_VALUE_HOLDS_DOUBLE(v))
-            fail_unless(std::isfinite(g_value_get_double(v)), "field %s is %f", name, g_value_get_double(v));
+            fail_unless(std::isfinite(g_value_get_double(v)), "field %s is %f", name,
+                        g_value_get_double(v));
         if (G_VALUE_HOLDS_FLOAT(v))
-            fail_unless(std::isfinite(g_value_get_float(v)), "field %s is %f", name, g_value_get_float(v));
+            fail_unless(std::isfinite(g_value_get_float(v)), "field %s is %f", name,
+                        g_value_get_float(v));
     }
     std::vector<double> d;
     for (const char* f : motion_double_fields()) {
-        fail_unless(gst_structure_has_field_typed(s, f, G_TYPE_DOUBLE), "field %s missing or not a gdouble", f);
+        fail_unless(gst_structure_has_field_typed(s, f, G_TYPE_DOUBLE),
+                    "field %s missing or not a gdouble", f);
         double v = 0;
         gst_structure_get_double(s, f, &v);
         d.push_back(v);
@@ -94,7 +113,8 @@ inline Motion parse_motion(const GstStructure* s) {
     m.path_x = d[7], m.path_y = d[8], m.path_theta = d[9];
     m.smoothed_x = d[10], m.smoothed_y = d[11], m.smoothed_theta = d[12];
     m.zoom = d[13], m.dzoom = d[14];
-    fail_unless(m.confidence >= 0.0 && m.confidence <= 1.0, "confidence %f outside 0..1", m.confidence);
+    fail_unless(m.confidence >= 0.0 && m.confidence <= 1.0, "confidence %f outside 0..1",
+                m.confidence);
     gboolean b = FALSE;
     gst_structure_get_boolean(s, "analysed", &b);
     m.analysed = b;
@@ -105,7 +125,9 @@ inline Motion parse_motion(const GstStructure* s) {
     return m;
 }
 
-inline GstClockTime frame_pts(guint64 index) { return gst_util_uint64_scale(index, GST_SECOND * kFpsD, kFpsN); }
+inline GstClockTime frame_pts(guint64 index) {
+    return gst_util_uint64_scale(index, GST_SECOND * kFpsD, kFpsN);
+}
 
 /// The element in a harness with a bus, fed with caps for `info`. The
 /// harness sets the element to PLAYING as it is created: by default the
@@ -113,7 +135,8 @@ inline GstClockTime frame_pts(guint64 index) { return gst_util_uint64_scale(inde
 /// `before_start` they are set on the element before the harness starts it.
 class Stream {
 public:
-    Stream(const GstVideoInfo& info, std::initializer_list<std::pair<const char*, const char*>> props,
+    Stream(const GstVideoInfo& info,
+           std::initializer_list<std::pair<const char*, const char*>> props,
            bool before_start = false)
         : info_(info) {
         if (before_start) {
@@ -124,7 +147,8 @@ public:
             gst_object_unref(e);
         } else {
             h_ = gst_harness_new("disstab");
-            for (const auto& p : props) gst_util_set_object_arg(G_OBJECT(h_->element), p.first, p.second);
+            for (const auto& p : props)
+                gst_util_set_object_arg(G_OBJECT(h_->element), p.first, p.second);
         }
         bus_ = gst_bus_new();
         gst_element_set_bus(h_->element, bus_);
@@ -235,8 +259,8 @@ struct Shaky {
     std::vector<cv::Mat> images;
 };
 
-inline Shaky shaky(cv::Size size, int count, bool colour = false, double jitter_px = 4.0, double jitter_deg = 0.5,
-                   std::uint64_t scene_seed = 11) {
+inline Shaky shaky(cv::Size size, int count, bool colour = false, double jitter_px = 4.0,
+                   double jitter_deg = 0.5, std::uint64_t scene_seed = 11) {
     disstab::synth::SyntheticScene scene(size, scene_seed, colour);
     disstab::synth::ShakeProfile profile;
     profile.jitter_px = jitter_px;
@@ -250,7 +274,8 @@ inline Shaky shaky(cv::Size size, int count, bool colour = false, double jitter_
 
 /// The five estimators, by nick.
 inline const std::vector<const char*>& method_nicks() {
-    static const std::vector<const char*> nicks = {"kmeans", "block", "phase", "harris", "anisotropy"};
+    static const std::vector<const char*> nicks = {"kmeans", "block", "phase", "harris",
+                                                   "anisotropy"};
     return nicks;
 }
 

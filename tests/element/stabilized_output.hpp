@@ -19,13 +19,15 @@ namespace element_test {
 /// Every `disstab` message on the element's bus so far, in order, each
 /// checked by parse_motion(). Pops the bus: do not mix with
 /// Stream::motions() on the same stream.
-inline std::vector<Motion> pop_frame_messages(GstElement* element, std::vector<GstMessage*>* others = nullptr) {
+inline std::vector<Motion> pop_frame_messages(GstElement* element,
+                                              std::vector<GstMessage*>* others = nullptr) {
     std::vector<Motion> out;
     GstBus* bus = gst_element_get_bus(element);
     fail_unless(bus != nullptr);
     while (GstMessage* m = gst_bus_pop(bus)) {
         const GstStructure* s = gst_message_get_structure(m);
-        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT && s && gst_structure_has_name(s, "disstab")) {
+        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT && s &&
+            gst_structure_has_name(s, "disstab")) {
             out.push_back(parse_motion(s));
             gst_message_unref(m);
         } else if (others) {

@@ -96,8 +96,8 @@ GST_START_TEST(test_filling_borders_leave_no_black) {
     int corrected = 0;
     for (int i = 0; i < kFrames; ++i) {
         const int dark = count_below(r.luma[i], 58);
-        fail_unless(dark == 0, "border=%s frame %d: %d pixels darker than the content (min %g)", border, i, dark,
-                    min_value(r.luma[i]));
+        fail_unless(dark == 0, "border=%s frame %d: %d pixels darker than the content (min %g)",
+                    border, i, dark, min_value(r.luma[i]));
         corrected += std::hypot(r.messages[i].correction_x, r.messages[i].correction_y) > 2.0;
         fail_unless(r.messages[i].zoom == 1.0, "border=%s zooms", border);
     }
@@ -108,16 +108,19 @@ GST_END_TEST;
 // crop with the three limits: the zoom that hides every correction the
 // limits allow, from the first frame; no black anywhere.
 GST_START_TEST(test_crop_from_limits_hides_every_border) {
-    const Run r = run({{"border", "crop"}, {"max-shift-x", "8"}, {"max-shift-y", "6"}, {"max-angle", "1"}});
+    const Run r =
+        run({{"border", "crop"}, {"max-shift-x", "8"}, {"max-shift-y", "6"}, {"max-angle", "1"}});
     int limited = 0;
     for (int i = 0; i < kFrames; ++i) {
         fail_unless_equals_int(count_below(r.luma[i], 58), 0);
-        fail_unless(r.messages[i].zoom == r.messages[0].zoom, "frame %d zoom %g, first %g", i, r.messages[i].zoom,
-                    r.messages[0].zoom);
+        fail_unless(r.messages[i].zoom == r.messages[0].zoom, "frame %d zoom %g, first %g", i,
+                    r.messages[i].zoom, r.messages[0].zoom);
         limited += r.messages[i].limited;
     }
-    std::printf("border=crop from the limits: zoom %.4f, %d frames limited\n", r.messages[0].zoom, limited);
-    fail_unless(r.messages[0].zoom > 1.04 && r.messages[0].zoom < 1.15, "zoom %g", r.messages[0].zoom);
+    std::printf("border=crop from the limits: zoom %.4f, %d frames limited\n", r.messages[0].zoom,
+                limited);
+    fail_unless(r.messages[0].zoom > 1.04 && r.messages[0].zoom < 1.15, "zoom %g",
+                r.messages[0].zoom);
     fail_unless(limited > 0, "the limits never bit: the test does not test them");
 }
 GST_END_TEST;
@@ -126,7 +129,8 @@ GST_END_TEST;
 // magnified 1.1x about the centre.
 GST_START_TEST(test_crop_percent_magnifies) {
     const Run r = run({{"border", "crop"}, {"zoom-percent", "10"}});
-    for (const Motion& m : r.messages) fail_unless(std::abs(m.zoom - 1.1) < 1e-12, "zoom %g", m.zoom);
+    for (const Motion& m : r.messages)
+        fail_unless(std::abs(m.zoom - 1.1) < 1e-12, "zoom %g", m.zoom);
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_I420, kW, kH);
     GstBuffer* in = make_frame(info, clip().images[0]);
     const cv::Mat y = planes_of(in, info).at(0);
@@ -134,7 +138,8 @@ GST_START_TEST(test_crop_percent_magnifies) {
     const cv::Point2d c((kW - 1) * 0.5, (kH - 1) * 0.5);
     const cv::Matx23d m(1.1, 0, c.x * (1 - 1.1), 0, 1.1, c.y * (1 - 1.1));
     cv::Mat expected;
-    cv::warpAffine(y, expected, cv::Mat(m), y.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(16));
+    cv::warpAffine(y, expected, cv::Mat(m), y.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                   cv::Scalar(16));
     cv::Mat diff;
     cv::absdiff(expected, r.luma[0], diff);
     fail_unless(cv::mean(diff)[0] < 0.6, "mean difference %g", cv::mean(diff)[0]);
@@ -150,8 +155,9 @@ GST_START_TEST(test_crop_automatic_is_held_after_warm_up) {
     for (int i = 40; i < kFrames; ++i) fail_unless(r.messages[i].zoom == r.messages[40].zoom);
     int black = 0;
     for (int i = 40; i < kFrames; ++i) black += count_value(r.luma[i], 16) > 0;
-    std::printf("border=crop automatic: zoom %.4f after the warm-up, %d of %d later frames show a border\n",
-                r.messages[40].zoom, black, kFrames - 40);
+    std::printf(
+        "border=crop automatic: zoom %.4f after the warm-up, %d of %d later frames show a border\n",
+        r.messages[40].zoom, black, kFrames - 40);
     fail_unless(r.messages[40].zoom > 1.02);
     fail_unless(black <= (kFrames - 40) / 4, "%d frames show a border", black);
 }
@@ -174,11 +180,13 @@ GST_START_TEST(test_adaptive_zoom_rate_is_bounded) {
         border_px += count_value(r.luma[i], 16);
         black_px += count_value(black.luma[i], 16);
     }
-    std::printf("adaptive-zoom zoom-speed=%s: max |dzoom|/frame %.6f (bound %.6f), largest zoom %.4f, "
-                "border pixels %ld (black: %ld)\n",
-                kSpeeds[__i__], max_step, speed / 100, max_zoom, border_px, black_px);
+    std::printf(
+        "adaptive-zoom zoom-speed=%s: max |dzoom|/frame %.6f (bound %.6f), largest zoom %.4f, "
+        "border pixels %ld (black: %ld)\n",
+        kSpeeds[__i__], max_step, speed / 100, max_zoom, border_px, black_px);
     fail_unless(max_step <= speed / 100 + 1e-9, "zoom changed by %g in a frame", max_step);
-    fail_unless(max_step >= 0.9 * speed / 100, "never zoomed at full speed: the clip does not test the bound");
+    fail_unless(max_step >= 0.9 * speed / 100,
+                "never zoomed at full speed: the clip does not test the bound");
     fail_unless(border_px < black_px / 2, "border pixels %ld, black %ld", border_px, black_px);
 }
 GST_END_TEST;

@@ -12,10 +12,10 @@
 #include <utility>
 #include <vector>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
-#include <opencv2/calib3d.hpp>
 
 #include "disstab/config.hpp"
 #include "disstab/factory.hpp"
@@ -151,8 +151,8 @@ static JitterReport measure_stabilization(const Shaky& seq, std::vector<GstBuffe
     int in_failures = 0, out_failures = 0;
     const auto in_path = measure_path(in_luma, &in_failures);
     const auto out_path = measure_path(out_luma, &out_failures);
-    fail_unless(in_failures == 0 && out_failures == 0, "registration failed on %d input / %d output pairs",
-                in_failures, out_failures);
+    fail_unless(in_failures == 0 && out_failures == 0,
+                "registration failed on %d input / %d output pairs", in_failures, out_failures);
 
     JitterReport r{high_freq_jitter(seq.poses, first), high_freq_jitter(in_path, first),
                    high_freq_jitter(out_path, first)};
@@ -160,16 +160,20 @@ static JitterReport measure_stabilization(const Shaky& seq, std::vector<GstBuffe
              r.truth.translation_px, r.truth.rotation_deg, r.in.translation_px, r.in.rotation_deg,
              r.out.translation_px, r.out.rotation_deg);
     // The measurement itself must see the known shake on the input.
-    fail_unless(std::abs(r.in.translation_px - r.truth.translation_px) < 0.2 * r.truth.translation_px,
-                "measurement broken: input %.3f px vs truth %.3f px", r.in.translation_px, r.truth.translation_px);
+    fail_unless(
+        std::abs(r.in.translation_px - r.truth.translation_px) < 0.2 * r.truth.translation_px,
+        "measurement broken: input %.3f px vs truth %.3f px", r.in.translation_px,
+        r.truth.translation_px);
     return r;
 }
 
 static void print_jitter(const char* test, const JitterReport& r) {
-    printf("%s: HF jitter truth %.3f px %.3f deg | input %.3f px %.3f deg | "
-           "output %.3f px %.3f deg | reduction %.2fx translation, %.2fx rotation\n",
-           test, r.truth.translation_px, r.truth.rotation_deg, r.in.translation_px, r.in.rotation_deg,
-           r.out.translation_px, r.out.rotation_deg, r.translation_reduction(), r.rotation_reduction());
+    printf(
+        "%s: HF jitter truth %.3f px %.3f deg | input %.3f px %.3f deg | "
+        "output %.3f px %.3f deg | reduction %.2fx translation, %.2fx rotation\n",
+        test, r.truth.translation_px, r.truth.rotation_deg, r.in.translation_px, r.in.rotation_deg,
+        r.out.translation_px, r.out.rotation_deg, r.translation_reduction(),
+        r.rotation_reduction());
 }
 
 // ---------------------------------------------------------------------------
@@ -235,7 +239,8 @@ GST_START_TEST(test_identical_frames_unchanged) {
     fail_unless_equals_int(out.size(), 10);
     GstBuffer* reference = make_frame(info, image);
     for (size_t i = 0; i < out.size(); ++i)
-        fail_unless(frames_identical(out[i], reference, info), "frame %zu of a still camera changed", i);
+        fail_unless(frames_identical(out[i], reference, info),
+                    "frame %zu of a still camera changed", i);
     gst_buffer_unref(reference);
 
     const auto motions = run.motions();
@@ -243,8 +248,9 @@ GST_START_TEST(test_identical_frames_unchanged) {
     // The estimate on identical frames is ~1e-6 px, not exactly 0: the pixels
     // above are what must not change; the correction only has to be tiny.
     for (const auto& m : motions)
-        fail_unless(near(m.correction(), RigidTransform{}, 1e-3), "correction (%g, %g, %g) for a still camera",
-                    m.correction().dx_px, m.correction().dy_px, m.correction().angle_rad);
+        fail_unless(near(m.correction(), RigidTransform{}, 1e-3),
+                    "correction (%g, %g, %g) for a still camera", m.correction().dx_px,
+                    m.correction().dy_px, m.correction().angle_rad);
     unref_all(out);
 }
 GST_END_TEST;
@@ -266,9 +272,10 @@ GST_START_TEST(test_shaky_sequence_is_stabilized) {
     const JitterReport r = measure_stabilization(seq, out, info, first);
     print_jitter("test_shaky_sequence_is_stabilized", r);
     fail_unless(r.translation_reduction() >= 3.0,
-                "translation jitter reduced only %.2fx (input %.3f px, output %.3f px)", r.translation_reduction(),
-                r.in.translation_px, r.out.translation_px);
-    fail_unless(r.rotation_reduction() >= 2.0, "rotation jitter reduced only %.2fx (input %.3f deg, output %.3f deg)",
+                "translation jitter reduced only %.2fx (input %.3f px, output %.3f px)",
+                r.translation_reduction(), r.in.translation_px, r.out.translation_px);
+    fail_unless(r.rotation_reduction() >= 2.0,
+                "rotation jitter reduced only %.2fx (input %.3f deg, output %.3f deg)",
                 r.rotation_reduction(), r.in.rotation_deg, r.out.rotation_deg);
 }
 GST_END_TEST;
@@ -305,8 +312,8 @@ GST_START_TEST(test_motion_messages) {
         const RigidTransform prev_path = i > 0 ? motions[i - 1].path() : RigidTransform{};
         if (i > 0) {
             fail_unless(m.analysed, "frame %d not analysed", i);
-            fail_unless(near(m.path(), disstab::compose(motion, prev_path), 1e-6), "frame %d: path-* != path o motion",
-                        i);
+            fail_unless(near(m.path(), disstab::compose(motion, prev_path), 1e-6),
+                        "frame %d: path-* != path o motion", i);
         }
         fail_unless(near(disstab::compose(m.correction(), m.path()), m.smoothed(), 1e-6),
                     "frame %d: correction o path != smoothed", i);
@@ -318,13 +325,18 @@ GST_START_TEST(test_motion_messages) {
         worst_t = std::max(worst_t, et);
         worst_a = std::max(worst_a, ea);
         if (et <= 0.25 && ea <= 0.1) ++good;
-        GST_DEBUG("frame %d: estimate (%.3f, %.3f, %.3f deg) truth (%.3f, %.3f, %.3f deg) conf %.2f", i, m.dx, m.dy,
-                  m.dtheta, truth.dx_px, truth.dy_px, disstab::deg_from_rad(truth.angle_rad), m.confidence);
+        GST_DEBUG(
+            "frame %d: estimate (%.3f, %.3f, %.3f deg) truth (%.3f, %.3f, %.3f deg) conf %.2f", i,
+            m.dx, m.dy, m.dtheta, truth.dx_px, truth.dy_px, disstab::deg_from_rad(truth.angle_rad),
+            m.confidence);
     }
-    printf("test_motion_messages kmeans-flow=%s: %d/%d frames within 0.25 px / 0.1 deg (worst %.3f px, %.3f deg)\n",
-           kKMeansFlows[__i__], good, n - 1, worst_t, worst_a);
-    fail_unless(good >= int(0.9 * (n - 1)), "only %d of %d motions within 0.25 px / 0.1 deg (worst %.3f px, %.3f deg)",
-                good, n - 1, worst_t, worst_a);
+    printf(
+        "test_motion_messages kmeans-flow=%s: %d/%d frames within 0.25 px / 0.1 deg (worst %.3f "
+        "px, %.3f deg)\n",
+        kKMeansFlows[__i__], good, n - 1, worst_t, worst_a);
+    fail_unless(good >= int(0.9 * (n - 1)),
+                "only %d of %d motions within 0.25 px / 0.1 deg (worst %.3f px, %.3f deg)", good,
+                n - 1, worst_t, worst_a);
     unref_all(out);
 }
 GST_END_TEST;
@@ -357,7 +369,8 @@ GST_START_TEST(test_every_plane_warped) {
         gst_buffer_unref(in);
         fail_unless_equals_int(out_planes.size(), specs.size());
         if (motions[i].correction().is_identity()) {
-            for (size_t p = 0; p < specs.size(); ++p) fail_unless_equals_int(count_different(in_planes[p], out_planes[p]), 0);
+            for (size_t p = 0; p < specs.size(); ++p)
+                fail_unless_equals_int(count_different(in_planes[p], out_planes[p]), 0);
             continue;
         }
         ++warped;
@@ -367,10 +380,13 @@ GST_START_TEST(test_every_plane_warped) {
                                     {specs[p].subsample, specs[p].subsample}, specs[p].black);
             const int bad = count_different(expected, out_planes[p]);
             const double allowed = 1e-3 * expected.total() * expected.channels();
-            fail_unless(bad <= allowed, "frame %d plane %zu: %d bytes differ from the expected warp (max diff %.0f)", i,
-                        p, bad, max_difference(expected, out_planes[p]));
+            fail_unless(
+                bad <= allowed,
+                "frame %d plane %zu: %d bytes differ from the expected warp (max diff %.0f)", i, p,
+                bad, max_difference(expected, out_planes[p]));
             // ...and the check has teeth: the warp did change the plane.
-            fail_unless(count_different(in_planes[p], out_planes[p]) > allowed, "frame %d plane %zu not warped", i, p);
+            fail_unless(count_different(in_planes[p], out_planes[p]) > allowed,
+                        "frame %d plane %zu not warped", i, p);
         }
     }
     fail_unless(warped >= n / 2, "only %d of %d frames had a correction", warped, n);
@@ -385,7 +401,10 @@ GST_START_TEST(test_correction_limits) {
     const int n = 30;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 320, 240);
     const Shaky seq = shaky({320, 240}, n, false, 6.0, 1.0);
-    Stream run(info, {{"post-messages", "true"}, {"max-shift-x", "1.5"}, {"max-shift-y", "1.0"}, {"max-angle", "0.1"}});
+    Stream run(info, {{"post-messages", "true"},
+                      {"max-shift-x", "1.5"},
+                      {"max-shift-y", "1.0"},
+                      {"max-angle", "0.1"}});
     run.push_all(seq.images);
     std::vector<GstBuffer*> out = run.finish();
     fail_unless_equals_int(out.size(), n);
@@ -397,8 +416,8 @@ GST_START_TEST(test_correction_limits) {
         const RigidTransform c = motions[i].correction();
         fail_unless(std::abs(c.dx_px) <= 1.5 + 1e-9 && std::abs(c.dy_px) <= 1.0 + 1e-9 &&
                         std::abs(disstab::deg_from_rad(c.angle_rad)) <= 0.1 + 1e-9,
-                    "frame %d: correction (%.3f, %.3f, %.3f deg) beyond the limits", i, c.dx_px, c.dy_px,
-                    disstab::deg_from_rad(c.angle_rad));
+                    "frame %d: correction (%.3f, %.3f, %.3f deg) beyond the limits", i, c.dx_px,
+                    c.dy_px, disstab::deg_from_rad(c.angle_rad));
         limited += motions[i].limited;
         // The pixels follow the clamped correction.
         GstBuffer* in = make_frame(info, seq.images[i]);
@@ -411,7 +430,8 @@ GST_START_TEST(test_correction_limits) {
         fail_unless(count_different(expected, out_planes[0]) <= int(1e-3 * expected.total()),
                     "frame %d: output is not the input warped by the clamped correction", i);
     }
-    fail_unless(limited >= n / 3, "6 px of shake should hit 1.5 px limits often, hit %d times", limited);
+    fail_unless(limited >= n / 3, "6 px of shake should hit 1.5 px limits often, hit %d times",
+                limited);
     unref_all(out);
 }
 GST_END_TEST;
@@ -429,9 +449,11 @@ GST_START_TEST(test_reference_compensation) {
     const auto motions = run.motions();
     fail_unless_equals_int(motions.size(), n);
     fail_unless(motions[0].reanchored, "the first frame is the reference");
-    for (int i = 1; i < n; ++i) fail_unless(!motions[i].reanchored, "frame %d re-anchored on a steady view", i);
+    for (int i = 1; i < n; ++i)
+        fail_unless(!motions[i].reanchored, "frame %d re-anchored on a steady view", i);
     const RigidTransform truth = synth::motion_between(seq.poses[0], seq.poses[n - 1]);
-    const double err = std::hypot(motions[n - 1].path().dx_px - truth.dx_px, motions[n - 1].path().dy_px - truth.dy_px);
+    const double err = std::hypot(motions[n - 1].path().dx_px - truth.dx_px,
+                                  motions[n - 1].path().dy_px - truth.dy_px);
     fail_unless(err < 0.1, "path error after %d frames: %.3f px", n, err);
     unref_all(out);
 }
@@ -579,10 +601,12 @@ static void check_stamped(GstBuffer* b, guint64 index, const char* what, size_t 
     fail_unless(GST_BUFFER_PTS(b) == GST_BUFFER_PTS(expected) &&
                     GST_BUFFER_DURATION(b) == GST_BUFFER_DURATION(expected) &&
                     GST_BUFFER_OFFSET(b) == GST_BUFFER_OFFSET(expected),
-                "%s: output %zu has PTS %" GST_TIME_FORMAT " duration %" GST_TIME_FORMAT " offset %" G_GUINT64_FORMAT
-                ", expected input %" G_GUINT64_FORMAT " (PTS %" GST_TIME_FORMAT " duration %" GST_TIME_FORMAT ")",
-                what, position, GST_TIME_ARGS(GST_BUFFER_PTS(b)), GST_TIME_ARGS(GST_BUFFER_DURATION(b)),
-                GST_BUFFER_OFFSET(b), index, GST_TIME_ARGS(GST_BUFFER_PTS(expected)),
+                "%s: output %zu has PTS %" GST_TIME_FORMAT " duration %" GST_TIME_FORMAT
+                " offset %" G_GUINT64_FORMAT ", expected input %" G_GUINT64_FORMAT
+                " (PTS %" GST_TIME_FORMAT " duration %" GST_TIME_FORMAT ")",
+                what, position, GST_TIME_ARGS(GST_BUFFER_PTS(b)),
+                GST_TIME_ARGS(GST_BUFFER_DURATION(b)), GST_BUFFER_OFFSET(b), index,
+                GST_TIME_ARGS(GST_BUFFER_PTS(expected)),
                 GST_TIME_ARGS(GST_BUFFER_DURATION(expected)));
     gst_buffer_unref(expected);
 }
@@ -615,7 +639,6 @@ GST_START_TEST(test_latency_query) {
 }
 GST_END_TEST;
 
-
 // moving-average lookahead=3: the first 3 frames are held, then one out per
 // frame in; the latency query adds exactly 3 frames; EOS drains the rest.
 GST_START_TEST(test_moving_average_holds_lookahead) {
@@ -634,18 +657,21 @@ GST_START_TEST(test_moving_average_holds_lookahead) {
         out.insert(out.end(), got.begin(), got.end());
         if (i == 0) {
             // 3 frames at 30/1 on top of upstream's 10 ms: 110 ms, to the ns
-            fail_unless_equals_uint64(gst_harness_query_latency(run.harness()), upstream + 100 * GST_MSECOND);
+            fail_unless_equals_uint64(gst_harness_query_latency(run.harness()),
+                                      upstream + 100 * GST_MSECOND);
             fail_unless_equals_uint64(frames_latency(lookahead), 100 * GST_MSECOND);
         }
     }
-    fail_unless_equals_uint64(gst_harness_query_latency(run.harness()), upstream + 100 * GST_MSECOND);
+    fail_unless_equals_uint64(gst_harness_query_latency(run.harness()),
+                              upstream + 100 * GST_MSECOND);
     fail_unless_equals_int(out.size(), n - lookahead);
 
     std::vector<GstBuffer*> tail = run.finish();
     fail_unless_equals_int(tail.size(), lookahead);  // EOS pushes out every held frame
     out.insert(out.end(), tail.begin(), tail.end());
     fail_unless_equals_int(out.size(), n);
-    for (size_t i = 0; i < out.size(); ++i) check_stamped(out[i], i, "moving-average lookahead=3", i);
+    for (size_t i = 0; i < out.size(); ++i)
+        check_stamped(out[i], i, "moving-average lookahead=3", i);
     // The latency went 0 -> 3 frames when the smoother was built, once.
     fail_unless_equals_int(run.count(GST_MESSAGE_LATENCY), 1);
     fail_unless_equals_int(run.count(GST_MESSAGE_ERROR), 0);
@@ -668,11 +694,14 @@ GST_START_TEST(test_kalman_lookahead_latency) {
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 320, 240);
     const Shaky seq = shaky({320, 240}, n, false);
     const std::string value = std::to_string(lookahead);
-    Stream run(info, {{"smoother", smoother}, {"lookahead", value.c_str()}, {"crop-budget", "0.08"}}, true);
+    Stream run(info,
+               {{"smoother", smoother}, {"lookahead", value.c_str()}, {"crop-budget", "0.08"}},
+               true);
     const GstClockTime upstream = 10 * GST_MSECOND;
     gst_harness_set_upstream_latency(run.harness(), upstream);
 
-    fail_unless_equals_uint64(gst_harness_query_latency(run.harness()), upstream + frames_latency(lookahead));
+    fail_unless_equals_uint64(gst_harness_query_latency(run.harness()),
+                              upstream + frames_latency(lookahead));
     std::vector<GstBuffer*> out;
     for (int i = 0; i < n; ++i) {
         run.push(seq.images[i], i);
@@ -687,8 +716,9 @@ GST_START_TEST(test_kalman_lookahead_latency) {
     GstClockTime min, max;
     gst_query_parse_latency(q, &live, &min, &max);
     gst_query_unref(q);
-    printf("test_kalman_lookahead_latency: smoother=%s lookahead=%d -> latency %" GST_TIME_FORMAT " (upstream %" GST_TIME_FORMAT
-           ")\n", smoother, lookahead, GST_TIME_ARGS(min), GST_TIME_ARGS(upstream));
+    printf("test_kalman_lookahead_latency: smoother=%s lookahead=%d -> latency %" GST_TIME_FORMAT
+           " (upstream %" GST_TIME_FORMAT ")\n",
+           smoother, lookahead, GST_TIME_ARGS(min), GST_TIME_ARGS(upstream));
     fail_unless(live);
     fail_unless_equals_uint64(min, upstream + frames_latency(lookahead));
     if (lookahead == 5) fail_unless_equals_uint64(min - upstream, 166666667);  // 5/30 s, rounded up
@@ -723,7 +753,8 @@ GST_START_TEST(test_lookahead_change_while_streaming) {
     const int n = 40, grow = 10, shrink = 25;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 320, 240);
     const Shaky seq = shaky({320, 240}, n, false);
-    Stream run(info, {{"smoother", "moving-average"}, {"lookahead", "2"}, {"post-messages", "true"}});
+    Stream run(info,
+               {{"smoother", "moving-average"}, {"lookahead", "2"}, {"post-messages", "true"}});
     const GstClockTime upstream = 10 * GST_MSECOND;
     gst_harness_set_upstream_latency(run.harness(), upstream);
 
@@ -743,19 +774,24 @@ GST_START_TEST(test_lookahead_change_while_streaming) {
         out.insert(out.end(), got.begin(), got.end());
         if (i == 0) {
             fail_unless_equals_int(run.count(GST_MESSAGE_LATENCY), 1);
-            fail_unless_equals_uint64(gst_harness_query_latency(run.harness()), upstream + frames_latency(2));
+            fail_unless_equals_uint64(gst_harness_query_latency(run.harness()),
+                                      upstream + frames_latency(2));
         }
         if (lookahead < 0) continue;
 
         fail_unless_equals_int(run.count(GST_MESSAGE_LATENCY), latency_messages + 1);
         const GstClockTime latency = gst_harness_query_latency(run.harness());
-        printf("test_lookahead_change_while_streaming: lookahead=%d at frame %d -> latency %" GST_TIME_FORMAT "\n",
-               lookahead, i, GST_TIME_ARGS(latency));
+        printf(
+            "test_lookahead_change_while_streaming: lookahead=%d at frame %d -> latency "
+            "%" GST_TIME_FORMAT "\n",
+            lookahead, i, GST_TIME_ARGS(latency));
         fail_unless_equals_uint64(latency, upstream + frames_latency(lookahead));
         // every frame before the change is out: the rebuild finished them
         fail_unless_equals_int(out.size(), i);
         const int reconfigures = take_reconfigures(run.harness());
-        if (i == grow) fail_unless(reconfigures >= 1, "holding more frames did not ask upstream to reconfigure");
+        if (i == grow)
+            fail_unless(reconfigures >= 1,
+                        "holding more frames did not ask upstream to reconfigure");
     }
     std::vector<GstBuffer*> tail = run.finish();
     fail_unless_equals_int(tail.size(), 1);
@@ -767,7 +803,8 @@ GST_START_TEST(test_lookahead_change_while_streaming) {
     fail_unless_equals_int(motions.size(), n);
     for (int i : {grow, shrink}) {
         fail_unless(motions[i - 1].analysed);
-        fail_unless(!motions[i].analysed, "lookahead change did not restart the path at frame %d", i);
+        fail_unless(!motions[i].analysed, "lookahead change did not restart the path at frame %d",
+                    i);
         fail_unless(motions[i + 1].analysed);
     }
     fail_unless_equals_int(run.count(GST_MESSAGE_LATENCY), latency_messages + 1);
@@ -782,7 +819,8 @@ GST_START_TEST(test_flush_drops_held_frames) {
     const guint64 restart = 100;  // input index (and timestamps) after the flush
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 320, 240);
     const Shaky seq = shaky({320, 240}, before + after, false);
-    Stream run(info, {{"smoother", "moving-average"}, {"lookahead", "3"}, {"post-messages", "true"}});
+    Stream run(info,
+               {{"smoother", "moving-average"}, {"lookahead", "3"}, {"post-messages", "true"}});
     for (int i = 0; i < before; ++i) run.push(seq.images[i], i);
     std::vector<GstBuffer*> out = run.pull_all();
     fail_unless_equals_int(out.size(), before - lookahead);  // 3 still held
@@ -807,14 +845,16 @@ GST_START_TEST(test_flush_drops_held_frames) {
     fresh.insert(fresh.end(), tail.begin(), tail.end());
     fail_unless_equals_int(fresh.size(), after);
     for (size_t k = 0; k < fresh.size(); ++k) {
-        fail_unless(GST_BUFFER_PTS(fresh[k]) >= frame_pts(restart), "stale frame (PTS %" GST_TIME_FORMAT
-                    ") after the flush", GST_TIME_ARGS(GST_BUFFER_PTS(fresh[k])));
+        fail_unless(GST_BUFFER_PTS(fresh[k]) >= frame_pts(restart),
+                    "stale frame (PTS %" GST_TIME_FORMAT ") after the flush",
+                    GST_TIME_ARGS(GST_BUFFER_PTS(fresh[k])));
         check_stamped(fresh[k], restart + k, "after the flush", k);
     }
     const auto motions = run.motions();
     fail_unless_equals_int(motions.size(), before - lookahead + after);
     fail_unless_equals_uint64(motions[before - lookahead].timestamp, frame_pts(restart));
-    fail_unless(!motions[before - lookahead].analysed, "first frame after the flush analysed against a flushed one");
+    fail_unless(!motions[before - lookahead].analysed,
+                "first frame after the flush analysed against a flushed one");
     fail_unless_equals_int(run.count(GST_MESSAGE_ERROR), 0);
     unref_all(out);
     unref_all(fresh);
@@ -827,7 +867,8 @@ GST_START_TEST(test_discont_keeps_held_frames) {
     const int n = 20, cut = 10, lookahead = 3;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 320, 240);
     const Shaky seq = shaky({320, 240}, n, false);
-    Stream run(info, {{"smoother", "moving-average"}, {"lookahead", "3"}, {"post-messages", "true"}});
+    Stream run(info,
+               {{"smoother", "moving-average"}, {"lookahead", "3"}, {"post-messages", "true"}});
     std::vector<GstBuffer*> out;
     for (int i = 0; i < n; ++i) {
         run.push(seq.images[i], i, i == cut);
@@ -846,10 +887,12 @@ GST_START_TEST(test_discont_keeps_held_frames) {
     fail_unless_equals_int(motions.size(), n);
     for (int i = 0; i < n; ++i) {
         fail_unless_equals_uint64(motions[i].timestamp, frame_pts(i));
-        fail_unless(near(disstab::compose(motions[i].correction(), motions[i].path()), motions[i].smoothed(), 1e-6),
+        fail_unless(near(disstab::compose(motions[i].correction(), motions[i].path()),
+                         motions[i].smoothed(), 1e-6),
                     "frame %d: correction o path != smoothed", i);
     }
-    for (int i = cut - lookahead; i < cut; ++i) fail_unless(motions[i].analysed, "held frame %d lost its motion", i);
+    for (int i = cut - lookahead; i < cut; ++i)
+        fail_unless(motions[i].analysed, "held frame %d lost its motion", i);
     fail_unless(!motions[cut].analysed, "DISCONT frame analysed against the previous one");
     fail_unless(near(motions[cut].path(), RigidTransform{}, 0.0), "path not restarted at DISCONT");
     fail_unless(motions[cut + 1].analysed);
@@ -871,7 +914,8 @@ GST_START_TEST(test_moving_average_stabilizes) {
     std::vector<GstBuffer*> tail = run.finish();
     out.insert(out.end(), tail.begin(), tail.end());
     fail_unless_equals_int(out.size(), n);
-    for (size_t i = 0; i < out.size(); ++i) check_stamped(out[i], i, "moving-average lookahead=5", i);
+    for (size_t i = 0; i < out.size(); ++i)
+        check_stamped(out[i], i, "moving-average lookahead=5", i);
 
     // The same footage and measurement as test_shaky_sequence_is_stabilized,
     // the EOS tail included (there the centred window shrinks, by design).
@@ -879,9 +923,10 @@ GST_START_TEST(test_moving_average_stabilizes) {
     const JitterReport r = measure_stabilization(seq, out, info, 10);
     print_jitter("test_moving_average_stabilizes", r);
     fail_unless(r.translation_reduction() >= 3.0,
-                "translation jitter reduced only %.2fx (input %.3f px, output %.3f px)", r.translation_reduction(),
-                r.in.translation_px, r.out.translation_px);
-    fail_unless(r.rotation_reduction() >= 2.0, "rotation jitter reduced only %.2fx (input %.3f deg, output %.3f deg)",
+                "translation jitter reduced only %.2fx (input %.3f px, output %.3f px)",
+                r.translation_reduction(), r.in.translation_px, r.out.translation_px);
+    fail_unless(r.rotation_reduction() >= 2.0,
+                "rotation jitter reduced only %.2fx (input %.3f deg, output %.3f deg)",
                 r.rotation_reduction(), r.in.rotation_deg, r.out.rotation_deg);
 }
 GST_END_TEST;
@@ -889,14 +934,18 @@ GST_END_TEST;
 // ---------------------------------------------------------------------------
 // 7. Properties.
 
-static GParamSpec* find_property(GstElement* element, const char* name, GType type, GParamFlags flags) {
+static GParamSpec* find_property(GstElement* element, const char* name, GType type,
+                                 GParamFlags flags) {
     GParamSpec* pspec = g_object_class_find_property(G_OBJECT_GET_CLASS(element), name);
     fail_unless(pspec != nullptr, "no property %s", name);
-    fail_unless(G_PARAM_SPEC_VALUE_TYPE(pspec) == type || g_type_is_a(G_PARAM_SPEC_VALUE_TYPE(pspec), type),
-                "property %s has type %s", name, g_type_name(G_PARAM_SPEC_VALUE_TYPE(pspec)));
-    fail_unless((pspec->flags & flags) == flags, "property %s: flags 0x%x lack 0x%x", name, pspec->flags, flags);
+    fail_unless(
+        G_PARAM_SPEC_VALUE_TYPE(pspec) == type || g_type_is_a(G_PARAM_SPEC_VALUE_TYPE(pspec), type),
+        "property %s has type %s", name, g_type_name(G_PARAM_SPEC_VALUE_TYPE(pspec)));
+    fail_unless((pspec->flags & flags) == flags, "property %s: flags 0x%x lack 0x%x", name,
+                pspec->flags, flags);
     const char* blurb = g_param_spec_get_blurb(pspec);
-    fail_unless(blurb != nullptr && strlen(blurb) > 30, "property %s has no real description", name);
+    fail_unless(blurb != nullptr && strlen(blurb) > 30, "property %s has no real description",
+                name);
     return pspec;
 }
 
@@ -912,8 +961,10 @@ GST_START_TEST(test_properties) {
     fail_unless_equals_string(g_type_name(G_PARAM_SPEC_VALUE_TYPE(p)), "GstDisstabMethod");
     fail_unless_equals_int(method->n_values, 5);
     const std::pair<disstab::MethodKind, const char*> methods[] = {
-        {disstab::MethodKind::KMeans, "kmeans"},  {disstab::MethodKind::Block, "block"},
-        {disstab::MethodKind::Phase, "phase"},    {disstab::MethodKind::Harris, "harris"},
+        {disstab::MethodKind::KMeans, "kmeans"},
+        {disstab::MethodKind::Block, "block"},
+        {disstab::MethodKind::Phase, "phase"},
+        {disstab::MethodKind::Harris, "harris"},
         {disstab::MethodKind::Anisotropy, "anisotropy"}};
     for (const auto& [kind, nick] : methods) {
         GEnumValue* v = g_enum_get_value(method, int(kind));
@@ -926,8 +977,10 @@ GST_START_TEST(test_properties) {
     p = find_property(e, "smoother", G_TYPE_ENUM, playing);
     GEnumClass* smoother = G_ENUM_CLASS(g_type_class_ref(G_PARAM_SPEC_VALUE_TYPE(p)));
     fail_unless_equals_string(g_type_name(G_PARAM_SPEC_VALUE_TYPE(p)), "GstDisstabSmoother");
-    fail_unless_equals_string(g_enum_get_value(smoother, int(disstab::SmootherKind::Kalman))->value_nick, "kalman");
-    fail_unless_equals_string(g_enum_get_value(smoother, int(disstab::SmootherKind::None))->value_nick, "none");
+    fail_unless_equals_string(
+        g_enum_get_value(smoother, int(disstab::SmootherKind::Kalman))->value_nick, "kalman");
+    fail_unless_equals_string(
+        g_enum_get_value(smoother, int(disstab::SmootherKind::None))->value_nick, "none");
     GEnumValue* moving = g_enum_get_value(smoother, int(disstab::SmootherKind::MovingAverage));
     fail_unless(moving != nullptr, "no smoother value for SmootherKind::MovingAverage");
     fail_unless_equals_string(moving->value_nick, "moving-average");
@@ -958,25 +1011,27 @@ GST_START_TEST(test_properties) {
     fail_unless_equals_string(g_type_name(G_PARAM_SPEC_VALUE_TYPE(p)), "GstDisstabCompensation");
     GEnumClass* comp = G_ENUM_CLASS(g_type_class_ref(G_PARAM_SPEC_VALUE_TYPE(p)));
     fail_unless_equals_string(
-        g_enum_get_value(comp, int(disstab::CompensationKind::FrameToFrame))->value_nick, "frame-to-frame");
-    fail_unless_equals_string(g_enum_get_value(comp, int(disstab::CompensationKind::Reference))->value_nick,
-                              "reference");
+        g_enum_get_value(comp, int(disstab::CompensationKind::FrameToFrame))->value_nick,
+        "frame-to-frame");
+    fail_unless_equals_string(
+        g_enum_get_value(comp, int(disstab::CompensationKind::Reference))->value_nick, "reference");
     fail_unless_equals_int(G_PARAM_SPEC_ENUM(p)->default_value, int(defaults.compensation));
     g_type_class_unref(comp);
     for (const char* name : {"max-shift-x", "max-shift-y", "max-angle"}) {
         p = find_property(e, name, G_TYPE_DOUBLE, tuning);
-        fail_unless(G_PARAM_SPEC_DOUBLE(p)->minimum == -1.0 && G_PARAM_SPEC_DOUBLE(p)->default_value == -1.0,
+        fail_unless(G_PARAM_SPEC_DOUBLE(p)->minimum == -1.0 &&
+                        G_PARAM_SPEC_DOUBLE(p)->default_value == -1.0,
                     "%s: -1 (unlimited) is the minimum and the default", name);
     }
 
     // Round trip through the instance.
-    g_object_set(e, "analysis-scale", 0.25, "kalman-process-noise", 0.5, "smoother", 1, "post-messages", TRUE,
-                 nullptr);
+    g_object_set(e, "analysis-scale", 0.25, "kalman-process-noise", 0.5, "smoother", 1,
+                 "post-messages", TRUE, nullptr);
     gdouble scale, noise;
     gint sm;
     gboolean post;
-    g_object_get(e, "analysis-scale", &scale, "kalman-process-noise", &noise, "smoother", &sm, "post-messages", &post,
-                 nullptr);
+    g_object_get(e, "analysis-scale", &scale, "kalman-process-noise", &noise, "smoother", &sm,
+                 "post-messages", &post, nullptr);
     fail_unless(scale == 0.25 && noise == 0.5 && sm == 1 && post);
     gst_util_set_object_arg(G_OBJECT(e), "smoother", "moving-average");
     g_object_set(e, "lookahead", 120u, nullptr);
@@ -1034,7 +1089,8 @@ GST_START_TEST(test_properties_documented) {
     const size_t begin = doc.find("\n## Properties\n");
     fail_unless(begin != std::string::npos, "no Properties section in %s", DISSTAB_ELEMENT_DOC);
     const size_t end = doc.find("\n## ", begin + 1);
-    std::istringstream section(doc.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
+    std::istringstream section(
+        doc.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
 
     // | `name` | type | range, default `x` | yes/no | what it does |
     std::map<std::string, std::vector<std::string>> rows;
@@ -1055,27 +1111,33 @@ GST_START_TEST(test_properties_documented) {
     for (guint i = 0; i < n; ++i) {
         const char* name = g_param_spec_get_name(specs[i]);
         const auto row = rows.find(name);
-        fail_unless(row != rows.end(), "property %s is not in the table of %s", name, DISSTAB_ELEMENT_DOC);
+        fail_unless(row != rows.end(), "property %s is not in the table of %s", name,
+                    DISSTAB_ELEMENT_DOC);
         const std::vector<std::string>& cells = row->second;
         const bool playing = (specs[i]->flags & GST_PARAM_MUTABLE_PLAYING) != 0;
-        fail_unless((cells[3].rfind("yes", 0) == 0) == playing, "property %s: PLAYING column '%s', flag %s", name,
-                    cells[3].c_str(), playing ? "set" : "not set");
+        fail_unless((cells[3].rfind("yes", 0) == 0) == playing,
+                    "property %s: PLAYING column '%s', flag %s", name, cells[3].c_str(),
+                    playing ? "set" : "not set");
         const std::string def = default_text(e, specs[i]);
         if (!def.empty())
             fail_unless(cells[2].find("default `" + def + "`") != std::string::npos,
-                        "property %s: default `%s` not in '%s'", name, def.c_str(), cells[2].c_str());
+                        "property %s: default `%s` not in '%s'", name, def.c_str(),
+                        cells[2].c_str());
         if (G_IS_PARAM_SPEC_ENUM(specs[i])) {
             GEnumClass* klass = G_PARAM_SPEC_ENUM(specs[i])->enum_class;
             for (guint v = 0; v < klass->n_values; ++v)
-                fail_unless(cells[2].find(std::string("`") + klass->values[v].value_nick + "`") != std::string::npos,
-                            "property %s: value %s not documented", name, klass->values[v].value_nick);
+                fail_unless(cells[2].find(std::string("`") + klass->values[v].value_nick + "`") !=
+                                std::string::npos,
+                            "property %s: value %s not documented", name,
+                            klass->values[v].value_nick);
         }
         rows.erase(row);
     }
     g_free(specs);
     gst_object_unref(e);
-    for (const auto& r : rows) fail("%s documents a property %s the element does not have", DISSTAB_ELEMENT_DOC,
-                                    r.first.c_str());
+    for (const auto& r : rows)
+        fail("%s documents a property %s the element does not have", DISSTAB_ELEMENT_DOC,
+             r.first.c_str());
 }
 GST_END_TEST;
 
@@ -1088,10 +1150,12 @@ GST_START_TEST(test_inspect_text) {
     guint n = 0;
     GParamSpec** specs = g_object_class_list_properties(G_OBJECT_GET_CLASS(e), &n);
     for (guint i = 0; i < n; ++i) {
-        if (specs[i]->owner_type != G_OBJECT_TYPE(e)) continue;  // GstObject's and GstBaseTransform's
+        if (specs[i]->owner_type != G_OBJECT_TYPE(e))
+            continue;  // GstObject's and GstBaseTransform's
         const char* name = g_param_spec_get_name(specs[i]);
         const std::string blurb = g_param_spec_get_blurb(specs[i]);
-        fail_unless(!blurb.empty() && blurb.size() <= 150, "%s: blurb of %zu characters", name, blurb.size());
+        fail_unless(!blurb.empty() && blurb.size() <= 150, "%s: blurb of %zu characters", name,
+                    blurb.size());
         fail_unless(blurb.find(". ") == std::string::npos && blurb.back() != '.',
                     "%s: blurb of more than one sentence: %s", name, blurb.c_str());
         if (G_IS_PARAM_SPEC_DOUBLE(specs[i])) {
@@ -1137,14 +1201,19 @@ GST_START_TEST(test_retune_while_streaming) {
 
     for (int i = 0; i < change; ++i)
         fail_unless(near(mb[i].correction(), mt[i].correction(), 1e-9), "run differs at %d", i);
-    for (int i = 1; i < n; ++i) fail_unless(mt[i].analysed, "retuning reset the path at frame %d", i);
+    for (int i = 1; i < n; ++i)
+        fail_unless(mt[i].analysed, "retuning reset the path at frame %d", i);
     // Path continues across the change (no reset)...
-    const RigidTransform motion{mt[change].dx, mt[change].dy, disstab::rad_from_deg(mt[change].dtheta)};
+    const RigidTransform motion{mt[change].dx, mt[change].dy,
+                                disstab::rad_from_deg(mt[change].dtheta)};
     fail_unless(near(mt[change].path(), disstab::compose(motion, mt[change - 1].path()), 1e-6));
     // ...and the new noise took effect: the filter follows the shake closely.
-    const double cb = mean_abs_correction(mb, change + 5, n), ct = mean_abs_correction(mt, change + 5, n);
-    printf("test_retune_while_streaming: mean |correction| %.3f px (default) vs %.3f px (process noise 100)\n", cb,
-           ct);
+    const double cb = mean_abs_correction(mb, change + 5, n),
+                 ct = mean_abs_correction(mt, change + 5, n);
+    printf(
+        "test_retune_while_streaming: mean |correction| %.3f px (default) vs %.3f px (process "
+        "noise 100)\n",
+        cb, ct);
     fail_unless(ct < 0.5 * cb, "retune had no effect: mean |correction| %.3f vs %.3f px", ct, cb);
     unref_all(out_base);
     unref_all(out_tuned);
@@ -1165,7 +1234,8 @@ GST_START_TEST(test_rebuild_while_streaming) {
     const auto motions = run.motions();
     fail_unless_equals_int(motions.size(), n);
     fail_unless(motions[change - 1].analysed);
-    fail_unless(!motions[change].analysed, "analysis-scale change did not restart at the next frame");
+    fail_unless(!motions[change].analysed,
+                "analysis-scale change did not restart at the next frame");
     fail_unless(motions[change + 1].analysed, "not analysing at the new scale");
     fail_unless_equals_int(run.count(GST_MESSAGE_ERROR), 0);
     unref_all(out);
@@ -1182,9 +1252,12 @@ GST_START_TEST(test_stress_properties) {
     g_value_init(&b, G_TYPE_DOUBLE);
     g_value_set_double(&a, 0.01);
     g_value_set_double(&b, 10.0);
-    GstHarnessThread* ta = gst_harness_stress_property_start_full(run.harness(), "kalman-process-noise", &a, 100);
-    GstHarnessThread* tb = gst_harness_stress_property_start_full(run.harness(), "kalman-process-noise", &b, 100);
-    GstHarnessThread* tc = gst_harness_stress_property_start_full(run.harness(), "kalman-measurement-noise", &b, 100);
+    GstHarnessThread* ta =
+        gst_harness_stress_property_start_full(run.harness(), "kalman-process-noise", &a, 100);
+    GstHarnessThread* tb =
+        gst_harness_stress_property_start_full(run.harness(), "kalman-process-noise", &b, 100);
+    GstHarnessThread* tc =
+        gst_harness_stress_property_start_full(run.harness(), "kalman-measurement-noise", &b, 100);
     run.push_all(seq.images);
     fail_unless(gst_harness_stress_thread_stop(ta) > 0);
     fail_unless(gst_harness_stress_thread_stop(tb) > 0);
@@ -1193,7 +1266,8 @@ GST_START_TEST(test_stress_properties) {
     fail_unless_equals_int(out.size(), n);
     const auto motions = run.motions();
     fail_unless_equals_int(motions.size(), n);
-    for (int i = 1; i < n; ++i) fail_unless(motions[i].analysed, "tuning reset the path at frame %d", i);
+    for (int i = 1; i < n; ++i)
+        fail_unless(motions[i].analysed, "tuning reset the path at frame %d", i);
     fail_unless_equals_int(run.count(GST_MESSAGE_ERROR), 0);
     unref_all(out);
 }
@@ -1218,8 +1292,10 @@ GST_START_TEST(test_smoother_none_reports_only) {
     for (int i = 1; i < n; ++i) {
         fail_unless(motions[i].analysed, "frame %d not analysed", i);
         // Exactly the identity, so that the element copies instead of warping.
-        fail_unless(motions[i].correction().is_identity(), "frame %d: correction (%g, %g, %g) is not exactly identity",
-                    i, motions[i].correction().dx_px, motions[i].correction().dy_px, motions[i].correction().angle_rad);
+        fail_unless(motions[i].correction().is_identity(),
+                    "frame %d: correction (%g, %g, %g) is not exactly identity", i,
+                    motions[i].correction().dx_px, motions[i].correction().dy_px,
+                    motions[i].correction().angle_rad);
         moved += std::hypot(motions[i].dx, motions[i].dy);
     }
     fail_unless(moved > 1.0 * (n - 1), "no motion reported (mean %.3f px)", moved / (n - 1));

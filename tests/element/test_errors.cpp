@@ -116,10 +116,13 @@ GST_END_TEST;
 GST_START_TEST(test_unsupported_caps_pipeline_fails) {
     GError* err = nullptr;
     GstElement* p = gst_parse_launch(
-        "videotestsrc num-buffers=5 ! video/x-raw,format=v210,width=64,height=48 ! disstab name=d ! fakesink", &err);
+        "videotestsrc num-buffers=5 ! video/x-raw,format=v210,width=64,height=48 ! disstab name=d "
+        "! fakesink",
+        &err);
     fail_unless(err != nullptr, "v210 linked to disstab");
     const std::string msg = err->message;
-    fail_unless(msg.find("d can't handle caps") != std::string::npos && msg.find("v210") != std::string::npos,
+    fail_unless(msg.find("d can't handle caps") != std::string::npos &&
+                    msg.find("v210") != std::string::npos,
                 "unclear reason: '%s'", msg.c_str());
     g_error_free(err);
     if (p) gst_object_unref(p);
@@ -139,7 +142,8 @@ GST_START_TEST(test_renegotiate_to_unsupported) {
     std::vector<GstBuffer*> early = s.pull_all();
     fail_unless_equals_int(early.size(), 3);
     unref_all(early);
-    GstCaps* v210 = gst_caps_from_string("video/x-raw, format=v210, width=160, height=120, framerate=30/1");
+    GstCaps* v210 =
+        gst_caps_from_string("video/x-raw, format=v210, width=160, height=120, framerate=30/1");
     gst_harness_push_event(s.harness(), gst_event_new_caps(v210));
     gst_caps_unref(v210);
     GstPad* sink = gst_element_get_static_pad(s.element(), "sink");
@@ -170,16 +174,20 @@ static const char* const kInterlaceModes[] = {"interleaved", "mixed"};
 
 GST_START_TEST(test_interlaced_refused) {
     const std::string mode = kInterlaceModes[__i__];
-    const std::string src = "videotestsrc num-buffers=5 ! video/x-raw,format=I420,width=64,height=48,"
-                            "framerate=30/1,interlace-mode=" + mode;
+    const std::string src =
+        "videotestsrc num-buffers=5 ! video/x-raw,format=I420,width=64,height=48,"
+        "framerate=30/1,interlace-mode=" +
+        mode;
     const Outcome o = run_pipeline(src + " ! disstab name=d ! fakesink");
     fail_unless(o.error, "interlace-mode=%s: no error", mode.c_str());
     fail_unless_equals_string(o.source.c_str(), "d");
-    fail_unless(o.domain == GST_STREAM_ERROR && o.code == GST_STREAM_ERROR_FORMAT, "%s", o.message.c_str());
+    fail_unless(o.domain == GST_STREAM_ERROR && o.code == GST_STREAM_ERROR_FORMAT, "%s",
+                o.message.c_str());
     fail_unless(o.message.find("Interlaced") != std::string::npos &&
                     o.message.find("deinterlace") != std::string::npos,
                 "unclear message: '%s'", o.message.c_str());
-    fail_unless(o.debug.find("interlace-mode=" + mode) != std::string::npos, "debug: '%s'", o.debug.c_str());
+    fail_unless(o.debug.find("interlace-mode=" + mode) != std::string::npos, "debug: '%s'",
+                o.debug.c_str());
 
     const Outcome ok = run_pipeline(src + " ! deinterlace ! disstab ! fakesink");
     fail_unless(ok.eos && !ok.error, "through deinterlace: %s", ok.message.c_str());
@@ -201,13 +209,17 @@ static std::string temp_path(const char* name) {
 /// and why.
 GST_START_TEST(test_unreadable_transform_input) {
     const std::string path = temp_path("disstab-errors-no-such-dir/none.csv");
-    const Outcome o = run_pipeline("videotestsrc num-buffers=5 ! disstab transform-input=" + path + " ! fakesink");
+    const Outcome o = run_pipeline("videotestsrc num-buffers=5 ! disstab transform-input=" + path +
+                                   " ! fakesink");
     fail_unless(o.error, "no error");
-    fail_unless(o.state_change == GST_STATE_CHANGE_FAILURE || o.state_change == GST_STATE_CHANGE_ASYNC);
+    fail_unless(o.state_change == GST_STATE_CHANGE_FAILURE ||
+                o.state_change == GST_STATE_CHANGE_ASYNC);
     fail_unless(o.domain == GST_RESOURCE_ERROR && o.code == GST_RESOURCE_ERROR_OPEN_READ, "%s %d",
                 g_quark_to_string(o.domain), o.code);
-    fail_unless(o.message == "Could not read the transform file", "message '%s'", o.message.c_str());
-    fail_unless(o.debug.find(path) != std::string::npos, "debug '%s' does not name the file", o.debug.c_str());
+    fail_unless(o.message == "Could not read the transform file", "message '%s'",
+                o.message.c_str());
+    fail_unless(o.debug.find(path) != std::string::npos, "debug '%s' does not name the file",
+                o.debug.c_str());
     fail_unless(o.debug.find("No such file") != std::string::npos, "debug '%s' does not say why",
                 o.debug.c_str());
 }
@@ -220,11 +232,13 @@ GST_START_TEST(test_malformed_transform_input) {
         std::ofstream f(path);
         f << "this is not a transform file\n1,2,3\n";
     }
-    const Outcome o = run_pipeline("videotestsrc num-buffers=5 ! disstab transform-input=" + path + " ! fakesink");
+    const Outcome o = run_pipeline("videotestsrc num-buffers=5 ! disstab transform-input=" + path +
+                                   " ! fakesink");
     std::remove(path.c_str());
     fail_unless(o.error, "no error");
     fail_unless(o.domain == GST_RESOURCE_ERROR && o.code == GST_RESOURCE_ERROR_OPEN_READ);
-    fail_unless(o.debug.find("not a disstab transform") != std::string::npos, "debug '%s'", o.debug.c_str());
+    fail_unless(o.debug.find("not a disstab transform") != std::string::npos, "debug '%s'",
+                o.debug.c_str());
 }
 GST_END_TEST;
 
@@ -238,14 +252,16 @@ GST_START_TEST(test_write_failure_while_streaming) {
         return;
     }
     const Outcome o = run_pipeline(
-        "videotestsrc num-buffers=20 ! video/x-raw,width=160,height=120 ! disstab transform-file=/dev/full ! "
+        "videotestsrc num-buffers=20 ! video/x-raw,width=160,height=120 ! disstab "
+        "transform-file=/dev/full ! "
         "fakesink");
     fail_if(o.timeout);
     fail_unless(o.error, "no error for a transform file that cannot be written");
     fail_unless(o.source.rfind("disstab", 0) == 0, "error from %s", o.source.c_str());
     fail_unless(o.domain == GST_RESOURCE_ERROR && o.code == GST_RESOURCE_ERROR_OPEN_WRITE, "%s %d",
                 g_quark_to_string(o.domain), o.code);
-    fail_unless(o.message == "Could not write the transform file", "message '%s'", o.message.c_str());
+    fail_unless(o.message == "Could not write the transform file", "message '%s'",
+                o.message.c_str());
     fail_unless(o.debug.find("/dev/full") != std::string::npos, "debug '%s'", o.debug.c_str());
 }
 GST_END_TEST;
@@ -301,7 +317,8 @@ GST_START_TEST(test_truncated_buffers_dropped) {
     }
     std::vector<GstBuffer*> out = s.finish();
     fail_unless_equals_int(out.size(), good.size());
-    for (size_t k = 0; k < out.size(); ++k) fail_unless_equals_uint64(GST_BUFFER_PTS(out[k]), frame_pts(good[k]));
+    for (size_t k = 0; k < out.size(); ++k)
+        fail_unless_equals_uint64(GST_BUFFER_PTS(out[k]), frame_pts(good[k]));
     unref_all(out);
     fail_unless_equals_int(s.count(GST_MESSAGE_ERROR), 0);
     fail_unless_equals_int(s.count(GST_MESSAGE_WARNING), 1);

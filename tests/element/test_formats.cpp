@@ -34,16 +34,33 @@ const cv::Point kShifts[] = {{0, 0}, {4, -2}, {8, 2}, {-4, 4}, {-8, -2}, {4, 2},
 
 const GstVideoFormat kFormats[] = {
     // the formats of issue 15
-    GST_VIDEO_FORMAT_YUY2, GST_VIDEO_FORMAT_UYVY, GST_VIDEO_FORMAT_NV21, GST_VIDEO_FORMAT_Y42B,
-    GST_VIDEO_FORMAT_Y444, GST_VIDEO_FORMAT_RGB, GST_VIDEO_FORMAT_BGR, GST_VIDEO_FORMAT_I420_10LE,
+    GST_VIDEO_FORMAT_YUY2,
+    GST_VIDEO_FORMAT_UYVY,
+    GST_VIDEO_FORMAT_NV21,
+    GST_VIDEO_FORMAT_Y42B,
+    GST_VIDEO_FORMAT_Y444,
+    GST_VIDEO_FORMAT_RGB,
+    GST_VIDEO_FORMAT_BGR,
+    GST_VIDEO_FORMAT_I420_10LE,
     GST_VIDEO_FORMAT_P010_10LE,
     // the cheap others
-    GST_VIDEO_FORMAT_YVYU, GST_VIDEO_FORMAT_YV12, GST_VIDEO_FORMAT_NV16, GST_VIDEO_FORMAT_NV61,
-    GST_VIDEO_FORMAT_NV24, GST_VIDEO_FORMAT_Y41B, GST_VIDEO_FORMAT_I422_10LE, GST_VIDEO_FORMAT_Y444_10LE,
+    GST_VIDEO_FORMAT_YVYU,
+    GST_VIDEO_FORMAT_YV12,
+    GST_VIDEO_FORMAT_NV16,
+    GST_VIDEO_FORMAT_NV61,
+    GST_VIDEO_FORMAT_NV24,
+    GST_VIDEO_FORMAT_Y41B,
+    GST_VIDEO_FORMAT_I422_10LE,
+    GST_VIDEO_FORMAT_Y444_10LE,
     GST_VIDEO_FORMAT_GRAY16_LE,
     // the formats from before, through the same check
-    GST_VIDEO_FORMAT_I420, GST_VIDEO_FORMAT_NV12, GST_VIDEO_FORMAT_GRAY8, GST_VIDEO_FORMAT_RGBA,
-    GST_VIDEO_FORMAT_BGRA, GST_VIDEO_FORMAT_RGBx, GST_VIDEO_FORMAT_BGRx,
+    GST_VIDEO_FORMAT_I420,
+    GST_VIDEO_FORMAT_NV12,
+    GST_VIDEO_FORMAT_GRAY8,
+    GST_VIDEO_FORMAT_RGBA,
+    GST_VIDEO_FORMAT_BGRA,
+    GST_VIDEO_FORMAT_RGBx,
+    GST_VIDEO_FORMAT_BGRx,
 };
 
 /// A smooth random texture in 0.15..0.85, larger than the frame by the
@@ -78,8 +95,9 @@ guint8* sample(GstVideoFrame* f, guint c, int x, int y) {
     // other offset in bytes
     int offset = GST_VIDEO_FORMAT_INFO_POFFSET(fi, c);
     if (GST_VIDEO_FORMAT_INFO_DEPTH(fi, c) > 8 && offset % 2 != 0) offset *= 2;
-    return static_cast<guint8*>(GST_VIDEO_FRAME_PLANE_DATA(f, p)) + y * GST_VIDEO_FRAME_PLANE_STRIDE(f, p) +
-           x * GST_VIDEO_FORMAT_INFO_PSTRIDE(fi, c) + offset;
+    return static_cast<guint8*>(GST_VIDEO_FRAME_PLANE_DATA(f, p)) +
+           y * GST_VIDEO_FRAME_PLANE_STRIDE(f, p) + x * GST_VIDEO_FORMAT_INFO_PSTRIDE(fi, c) +
+           offset;
 }
 
 double max_value(const GstVideoFormatInfo* fi, guint c) {
@@ -112,7 +130,8 @@ bool has_padding(const GstVideoInfo& info) {
            GST_VIDEO_INFO_FORMAT(&info) == GST_VIDEO_FORMAT_BGRx;
 }
 
-GstBuffer* make_frame(const GstVideoInfo& info, const std::vector<cv::Mat>& tex, cv::Point shift, int index) {
+GstBuffer* make_frame(const GstVideoInfo& info, const std::vector<cv::Mat>& tex, cv::Point shift,
+                      int index) {
     GstBuffer* buf = gst_buffer_new_allocate(nullptr, GST_VIDEO_INFO_SIZE(&info), nullptr);
     GstVideoFrame f;
     fail_unless(gst_video_frame_map(&f, const_cast<GstVideoInfo*>(&info), buf, GST_MAP_WRITE));
@@ -121,11 +140,14 @@ GstBuffer* make_frame(const GstVideoInfo& info, const std::vector<cv::Mat>& tex,
                     GST_VIDEO_FRAME_PLANE_STRIDE(&f, p) * GST_VIDEO_INFO_COMP_HEIGHT(&info, p));
     for (guint c = 0; c < GST_VIDEO_INFO_N_COMPONENTS(&info); ++c) {
         const double top = max_value(info.finfo, c);
-        const cv::Mat values = c == GST_VIDEO_COMP_A ? cv::Mat() : component(tex[c], shift, info, c);
+        const cv::Mat values =
+            c == GST_VIDEO_COMP_A ? cv::Mat() : component(tex[c], shift, info, c);
         for (int y = 0; y < GST_VIDEO_INFO_COMP_HEIGHT(&info, c); ++y)
             for (int x = 0; x < GST_VIDEO_INFO_COMP_WIDTH(&info, c); ++x)
                 write_sample(&f, c, x, y,
-                             c == GST_VIDEO_COMP_A ? unsigned(top) : unsigned(std::lround(values.at<float>(y, x) * top)));
+                             c == GST_VIDEO_COMP_A
+                                 ? unsigned(top)
+                                 : unsigned(std::lround(values.at<float>(y, x) * top)));
     }
     gst_video_frame_unmap(&f);
     GST_BUFFER_PTS(buf) = gst_util_uint64_scale(index, GST_SECOND, 30);
@@ -134,7 +156,7 @@ GstBuffer* make_frame(const GstVideoInfo& info, const std::vector<cv::Mat>& tex,
 }
 
 struct Difference {
-    double mean = 0;  // in the component's own units
+    double mean = 0;       // in the component's own units
     double mean_8bit = 0;  // ... and in 8-bit levels
     double max_8bit = 0;
 };
@@ -149,7 +171,8 @@ Difference compare(GstVideoFrame* a, GstVideoFrame* b, guint c) {
     long n = 0;
     for (int y = my; y < h - my; ++y)
         for (int x = mx; x < w - mx; ++x) {
-            const double e = std::abs(double(read_sample(a, c, x, y)) - double(read_sample(b, c, x, y)));
+            const double e =
+                std::abs(double(read_sample(a, c, x, y)) - double(read_sample(b, c, x, y)));
             d.mean += e;
             d.max_8bit = std::max(d.max_8bit, e / level);
             ++n;
@@ -166,13 +189,14 @@ void check_bits(GstVideoFrame* f, const char* name) {
     for (guint c = 0; c < GST_VIDEO_INFO_N_COMPONENTS(&info); ++c) {
         if (c == GST_VIDEO_COMP_A)  // opaque, the border too
             for (int y = 0; y < kHeight; ++y)
-                for (int x = 0; x < kWidth; ++x) fail_unless_equals_int(read_sample(f, c, x, y), 255);
+                for (int x = 0; x < kWidth; ++x)
+                    fail_unless_equals_int(read_sample(f, c, x, y), 255);
         const guint shift = GST_VIDEO_FORMAT_INFO_SHIFT(info.finfo, c);
         if (shift == 0) continue;
         for (int y = 0; y < GST_VIDEO_INFO_COMP_HEIGHT(&info, c); ++y)
             for (int x = 0; x < GST_VIDEO_INFO_COMP_WIDTH(&info, c); ++x)
-                fail_unless((sample(f, c, x, y)[0] & ((1u << shift) - 1)) == 0, "%s: low bits set at %d,%d", name, x,
-                            y);
+                fail_unless((sample(f, c, x, y)[0] & ((1u << shift) - 1)) == 0,
+                            "%s: low bits set at %d,%d", name, x, y);
     }
     if (!has_padding(info)) return;
     for (int y = 0; y < kHeight; ++y)
@@ -197,7 +221,9 @@ GST_START_TEST(test_format_pixels) {
 
     GError* err = nullptr;
     GstElement* pipeline = gst_parse_launch(
-        "appsrc name=src format=time ! disstab tripod=true method=phase border=black ! appsink name=sink sync=false", &err);
+        "appsrc name=src format=time ! disstab tripod=true method=phase border=black ! appsink "
+        "name=sink sync=false",
+        &err);
     fail_unless(pipeline && !err, "%s", err ? err->message : "");
     GstElement* src = gst_bin_get_by_name(GST_BIN(pipeline), "src");
     GstElement* sink = gst_bin_get_by_name(GST_BIN(pipeline), "sink");
@@ -210,8 +236,8 @@ GST_START_TEST(test_format_pixels) {
     std::vector<GstBuffer*> inputs;
     for (int i = 0; i < n; ++i) {
         inputs.push_back(make_frame(info, tex, kShifts[i], i));
-        fail_unless_equals_int(gst_app_src_push_buffer(GST_APP_SRC(src), gst_buffer_ref(inputs.back())),
-                               GST_FLOW_OK);
+        fail_unless_equals_int(
+            gst_app_src_push_buffer(GST_APP_SRC(src), gst_buffer_ref(inputs.back())), GST_FLOW_OK);
     }
     gst_app_src_end_of_stream(GST_APP_SRC(src));
 
@@ -236,18 +262,21 @@ GST_START_TEST(test_format_pixels) {
             if (c == GST_VIDEO_COMP_A) continue;  // opaque throughout: checked below
             const Difference moved = compare(&in, &first, c), left = compare(&out, &first, c);
             // the content moved: the check below can fail
-            fail_unless(moved.mean_8bit > 5.0, "%s frame %d component %u: input differs by %.2f only", name, i, c,
+            fail_unless(moved.mean_8bit > 5.0,
+                        "%s frame %d component %u: input differs by %.2f only", name, i, c,
                         moved.mean_8bit);
             // the warp put it back, in every plane, at the plane's own depth
             fail_unless(left.mean_8bit < 1.0 && left.max_8bit < 12.0,
-                        "%s frame %d component %u: output differs from the first frame by %.3f on average, %.1f "
+                        "%s frame %d component %u: output differs from the first frame by %.3f on "
+                        "average, %.1f "
                         "at most (8-bit levels); the input by %.2f",
                         name, i, c, left.mean_8bit, left.max_8bit, moved.mean_8bit);
             // deeper samples are not cut to 8 bits on the way: that alone
             // would leave a quarter of a level on average
             if (GST_VIDEO_FORMAT_INFO_DEPTH(info.finfo, c) > 8)
-                fail_unless(left.mean_8bit < 0.1, "%s frame %d component %u: %.3f 8-bit levels off at %u bits", name,
-                            i, c, left.mean_8bit, GST_VIDEO_FORMAT_INFO_DEPTH(info.finfo, c));
+                fail_unless(left.mean_8bit < 0.1,
+                            "%s frame %d component %u: %.3f 8-bit levels off at %u bits", name, i,
+                            c, left.mean_8bit, GST_VIDEO_FORMAT_INFO_DEPTH(info.finfo, c));
         }
         check_bits(&out, name);
         gst_video_frame_unmap(&in);

@@ -45,8 +45,10 @@ static double max_correction(const std::vector<Motion>& m) {
 /// Kalman filter lags a pan by tens of pixels by design (smoothing.md), so
 /// an absolute bound would test the smoother, not the gap: a gap must not
 /// make the correction larger than the uninterrupted stream's.
-static double uninterrupted_max_correction(const GapCase& c, const GstVideoInfo& info, const Shaky& seq) {
-    Stream s(info, {{"smoother", c.smoother}, {"lookahead", c.lookahead}, {"post-messages", "true"}});
+static double uninterrupted_max_correction(const GapCase& c, const GstVideoInfo& info,
+                                           const Shaky& seq) {
+    Stream s(info,
+             {{"smoother", c.smoother}, {"lookahead", c.lookahead}, {"post-messages", "true"}});
     s.push_all(seq.images);
     std::vector<GstBuffer*> out = s.finish();
     fail_unless_equals_int(out.size(), seq.images.size());
@@ -61,7 +63,8 @@ GST_START_TEST(test_pts_gap_restarts_path) {
     const int n = 30, skip_from = 10, skip_to = 14;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 320, 240);
     const Shaky seq = panning({320, 240}, n);
-    Stream s(info, {{"smoother", c.smoother}, {"lookahead", c.lookahead}, {"post-messages", "true"}});
+    Stream s(info,
+             {{"smoother", c.smoother}, {"lookahead", c.lookahead}, {"post-messages", "true"}});
     std::vector<int> pushed;
     for (int i = 0; i < n; ++i) {
         if (i >= skip_from && i <= skip_to) continue;
@@ -70,7 +73,8 @@ GST_START_TEST(test_pts_gap_restarts_path) {
     }
     std::vector<GstBuffer*> out = s.finish();
     fail_unless_equals_int(out.size(), pushed.size());
-    for (size_t k = 0; k < out.size(); ++k) fail_unless_equals_uint64(GST_BUFFER_PTS(out[k]), frame_pts(pushed[k]));
+    for (size_t k = 0; k < out.size(); ++k)
+        fail_unless_equals_uint64(GST_BUFFER_PTS(out[k]), frame_pts(pushed[k]));
     unref_all(out);
 
     const auto m = s.motions();
@@ -78,7 +82,8 @@ GST_START_TEST(test_pts_gap_restarts_path) {
     const size_t after = skip_from;  // index of frame 15 among the outputs
     fail_unless_equals_uint64(m[after].timestamp, frame_pts(skip_to + 1));
     fail_unless(m[after - 1].analysed, "frame before the gap not analysed");
-    fail_unless(!m[after].analysed, "frame %d after the gap analysed across it (dx %.1f px, confidence %.2f)",
+    fail_unless(!m[after].analysed,
+                "frame %d after the gap analysed across it (dx %.1f px, confidence %.2f)",
                 skip_to + 1, m[after].dx, m[after].confidence);
     fail_unless(m[after].correction().is_identity(), "frame after the gap corrected by %.1f px",
                 m[after].correction_shift());
@@ -87,10 +92,11 @@ GST_START_TEST(test_pts_gap_restarts_path) {
         fail_unless(m[k].analysed, "frame %d: not analysing after the gap", int(k));
     // The held frames before the gap kept their path: the pan is followed
     // up to the gap, and nothing swings by the 30 px the gap hides.
-    fail_unless(m[after - 1].path_x > 5.0 * (skip_from - 2), "path before the gap %.1f px", m[after - 1].path_x);
+    fail_unless(m[after - 1].path_x > 5.0 * (skip_from - 2), "path before the gap %.1f px",
+                m[after - 1].path_x);
     const double bound = uninterrupted_max_correction(c, info, seq) + 2.0;
-    fail_unless(max_correction(m) < bound, "correction of %.1f px (%.1f px without the gap)", max_correction(m),
-                bound - 2.0);
+    fail_unless(max_correction(m) < bound, "correction of %.1f px (%.1f px without the gap)",
+                max_correction(m), bound - 2.0);
     fail_unless_equals_int(s.count(GST_MESSAGE_ERROR), 0);
 }
 GST_END_TEST;
@@ -116,7 +122,8 @@ GST_START_TEST(test_gap_threshold) {
         fail_unless_equals_int(out.size(), n);
         unref_all(out);
         const auto m = s.motions();
-        for (int i = 1; i < n; ++i) fail_unless(m[i].analysed, "jittery timestamps restarted the path at %d", i);
+        for (int i = 1; i < n; ++i)
+            fail_unless(m[i].analysed, "jittery timestamps restarted the path at %d", i);
     }
     {
         Stream s(info, {{"post-messages", "true"}});
@@ -127,7 +134,8 @@ GST_START_TEST(test_gap_threshold) {
         unref_all(out);
         const auto m = s.motions();
         fail_unless(m[7].analysed);
-        fail_unless(!m[8].analysed, "one lost frame (PTS step of two frames) was not taken as a gap");
+        fail_unless(!m[8].analysed,
+                    "one lost frame (PTS step of two frames) was not taken as a gap");
         fail_unless(m[9].analysed);
     }
     {
@@ -176,7 +184,8 @@ GST_START_TEST(test_qos_drop_restarts_path) {
     GST_VIDEO_INFO_FPS_N(&info) = 0;
     GST_VIDEO_INFO_FPS_D(&info) = 1;
     const Shaky seq = panning({320, 240}, n);
-    Stream s(info, {{"smoother", c.smoother}, {"lookahead", c.lookahead}, {"post-messages", "true"}});
+    Stream s(info,
+             {{"smoother", c.smoother}, {"lookahead", c.lookahead}, {"post-messages", "true"}});
     for (int i = 0; i < 10; ++i) s.push(seq.images[i], i);
     // Downstream says: everything up to frame 14's running time is too late.
     fail_unless(gst_harness_push_upstream_event(
@@ -192,13 +201,15 @@ GST_START_TEST(test_qos_drop_restarts_path) {
     const auto m = s.motions();
     fail_unless_equals_int(m.size(), expected);
     fail_unless(m[9].analysed);
-    fail_unless(!m[10].analysed, "frame after the QoS drop analysed across it (dx %.1f px, confidence %.2f)", m[10].dx,
-                m[10].confidence);
+    fail_unless(!m[10].analysed,
+                "frame after the QoS drop analysed across it (dx %.1f px, confidence %.2f)",
+                m[10].dx, m[10].confidence);
     fail_unless(m[10].correction().is_identity());
-    for (int k = 11; k < expected; ++k) fail_unless(m[k].analysed, "frame %d: not analysing after the drop", k);
+    for (int k = 11; k < expected; ++k)
+        fail_unless(m[k].analysed, "frame %d: not analysing after the drop", k);
     const double bound = uninterrupted_max_correction(c, info, seq) + 2.0;
-    fail_unless(max_correction(m) < bound, "correction of %.1f px (%.1f px without the drop)", max_correction(m),
-                bound - 2.0);
+    fail_unless(max_correction(m) < bound, "correction of %.1f px (%.1f px without the drop)",
+                max_correction(m), bound - 2.0);
 }
 GST_END_TEST;
 
@@ -220,10 +231,13 @@ GST_START_TEST(test_gap_event_restarts_path) {
     unref_all(out);
     const auto m = s.motions();
     fail_unless_equals_int(m.size(), n - 4);
-    for (int k = 1; k < 8; ++k) fail_unless(m[k].analysed, "frame %d before the GAP event not analysed", k);
-    fail_unless(!m[8].analysed, "frame after the GAP event analysed across it (dx %.1f px)", m[8].dx);
+    for (int k = 1; k < 8; ++k)
+        fail_unless(m[k].analysed, "frame %d before the GAP event not analysed", k);
+    fail_unless(!m[8].analysed, "frame after the GAP event analysed across it (dx %.1f px)",
+                m[8].dx);
     fail_unless(m[8].correction().is_identity());
-    for (int k = 9; k < n - 4; ++k) fail_unless(m[k].analysed, "frame %d: not analysing after the GAP event", k);
+    for (int k = 9; k < n - 4; ++k)
+        fail_unless(m[k].analysed, "frame %d: not analysing after the GAP event", k);
 }
 GST_END_TEST;
 
@@ -245,8 +259,9 @@ GST_START_TEST(test_gap_event_releases_held_frames) {
     Stream s(info, {{"smoother", "moving-average"}, {"lookahead", "3"}, {"post-messages", "true"}});
     std::string order;
     GstPad* src = gst_element_get_static_pad(s.element(), "src");
-    gst_pad_add_probe(src, GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
-                      record_order, &order, nullptr);
+    gst_pad_add_probe(
+        src, GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+        record_order, &order, nullptr);
     gst_object_unref(src);
     for (int i = 0; i < 8; ++i) s.push(seq.images[i], i);
     std::vector<GstBuffer*> early = s.pull_all();
@@ -255,7 +270,8 @@ GST_START_TEST(test_gap_event_releases_held_frames) {
     fail_unless(gst_harness_push_event(s.harness(), gst_event_new_gap(frame_pts(8), frame_pts(2))));
     std::vector<GstBuffer*> held = s.pull_all();
     fail_unless_equals_int(held.size(), 3);
-    for (int k = 0; k < 3; ++k) fail_unless_equals_uint64(GST_BUFFER_PTS(held[k]), frame_pts(5 + k));
+    for (int k = 0; k < 3; ++k)
+        fail_unless_equals_uint64(GST_BUFFER_PTS(held[k]), frame_pts(5 + k));
     unref_all(held);
     fail_unless(order == "BBBBBBBBG", "order at the src pad: %s", order.c_str());
     for (int i = 10; i < n; ++i) s.push(seq.images[i], i);

@@ -73,7 +73,8 @@ GST_START_TEST(test_every_method_leaves_the_large_object_alone) {
         const double err = motion_error_rms(r);
         double mean_conf = 0;
         for (const Motion& msg : r.messages) mean_conf += msg.confidence / r.messages.size();
-        std::printf("large object, %-10s motion error %.2f px RMS, mean confidence %.2f\n", m, err, mean_conf);
+        std::printf("large object, %-10s motion error %.2f px RMS, mean confidence %.2f\n", m, err,
+                    mean_conf);
         const double tolerance_px = std::strcmp(m, "kmeans") == 0 ? 0.3 : 0.4;
         fail_unless(err <= tolerance_px, "%s: motion error %g px RMS", m, err);
         fail_unless(mean_conf >= 0.3, "%s: mean confidence %g", m, mean_conf);
@@ -96,12 +97,14 @@ GST_START_TEST(test_weak_texture_is_measured_or_left_alone) {
             worst_correction = std::max(worst_correction, msg.correction_shift());
             mean_conf += msg.confidence / r.messages.size();
         }
-        std::printf("weak texture, %-10s motion error %.2f px RMS, mean confidence %.2f, worst correction %.2f px\n",
-                    m, err, mean_conf, worst_correction);
+        std::printf(
+            "weak texture, %-10s motion error %.2f px RMS, mean confidence %.2f, worst correction "
+            "%.2f px\n",
+            m, err, mean_conf, worst_correction);
         if (err > 0.3)
             fail_unless(mean_conf < 0.1 && worst_correction < 0.5,
-                        "%s: motion error %g px but confidence %g, correction up to %g px", m, err, mean_conf,
-                        worst_correction);
+                        "%s: motion error %g px but confidence %g, correction up to %g px", m, err,
+                        mean_conf, worst_correction);
     }
 }
 GST_END_TEST;

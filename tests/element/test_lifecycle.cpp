@@ -82,8 +82,8 @@ static gulong watch_src(GstElement* element, Timeline* t) {
         gst_caps_unref(caps);
     }
     const gulong id = gst_pad_add_probe(
-        src, GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM), timeline_probe, t,
-        nullptr);
+        src, GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+        timeline_probe, t, nullptr);
     gst_object_unref(src);
     return id;
 }
@@ -148,27 +148,32 @@ GST_START_TEST(test_state_cycles) {
 
     for (int cycle = 0; cycle < 20; ++cycle) {
         const SmootherCase& sm = kSmoothers[cycle % G_N_ELEMENTS(kSmoothers)];
-        fail_unless_equals_int(gst_element_set_state(s.element(), GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+        fail_unless_equals_int(gst_element_set_state(s.element(), GST_STATE_NULL),
+                               GST_STATE_CHANGE_SUCCESS);
         // Properties that rebuild the core, set while stopped.
         gst_util_set_object_arg(G_OBJECT(s.element()), "smoother", sm.smoother);
         gst_util_set_object_arg(G_OBJECT(s.element()), "lookahead", sm.lookahead);
-        fail_unless_equals_int(gst_element_set_state(s.element(), GST_STATE_PLAYING), GST_STATE_CHANGE_SUCCESS);
+        fail_unless_equals_int(gst_element_set_state(s.element(), GST_STATE_PLAYING),
+                               GST_STATE_CHANGE_SUCCESS);
         // Going to NULL dropped the sink pad's sticky events: start over.
         push_sticky(s.harness(), info);
         s.drop_messages();
 
         const int n = 6;
         for (int i = 0; i < n; ++i) {
-            fail_unless_equals_int(s.push_buffer(freed.track(s.frame(seq.images[i], i))), GST_FLOW_OK);
+            fail_unless_equals_int(s.push_buffer(freed.track(s.frame(seq.images[i], i))),
+                                   GST_FLOW_OK);
             ++pushed;
         }
         std::vector<GstBuffer*> out = s.pull_all();
         fail_unless_equals_int(out.size(), n - sm.held);
-        for (size_t i = 0; i < out.size(); ++i) fail_unless_equals_uint64(GST_BUFFER_PTS(out[i]), frame_pts(i));
+        for (size_t i = 0; i < out.size(); ++i)
+            fail_unless_equals_uint64(GST_BUFFER_PTS(out[i]), frame_pts(i));
         unref_all(out);
         const auto m = s.motions();
         fail_unless_equals_int(m.size(), n - sm.held);
-        fail_unless(!m[0].analysed, "cycle %d: the first frame continued the previous cycle's path", cycle);
+        fail_unless(!m[0].analysed, "cycle %d: the first frame continued the previous cycle's path",
+                    cycle);
         if (m.size() > 1) fail_unless(m[1].analysed, "cycle %d: not analysing", cycle);
         fail_unless_equals_int(s.count(GST_MESSAGE_ERROR), 0);
         // Every cycle with held frames ends by dropping them on the way down
@@ -179,10 +184,12 @@ GST_START_TEST(test_state_cycles) {
             unref_all(out);
         }
     }
-    fail_unless_equals_int(gst_element_set_state(s.element(), GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+    fail_unless_equals_int(gst_element_set_state(s.element(), GST_STATE_NULL),
+                           GST_STATE_CHANGE_SUCCESS);
     fail_unless_equals_int(freed.freed, pushed);
     // Leave it running for the harness teardown.
-    fail_unless_equals_int(gst_element_set_state(s.element(), GST_STATE_PLAYING), GST_STATE_CHANGE_SUCCESS);
+    fail_unless_equals_int(gst_element_set_state(s.element(), GST_STATE_PLAYING),
+                           GST_STATE_CHANGE_SUCCESS);
 }
 GST_END_TEST;
 
@@ -200,7 +207,8 @@ GST_START_TEST(test_eos_drains_held_frames) {
     Timeline t;
     watch_src(s.element(), &t);
     FreedCounter freed;
-    for (int i = 0; i < n; ++i) fail_unless_equals_int(s.push_buffer(freed.track(s.frame(seq.images[i], i))), GST_FLOW_OK);
+    for (int i = 0; i < n; ++i)
+        fail_unless_equals_int(s.push_buffer(freed.track(s.frame(seq.images[i], i))), GST_FLOW_OK);
     std::vector<GstBuffer*> before = s.pull_all();
     fail_unless_equals_int(before.size(), n - sm.held);
     std::vector<GstBuffer*> after = s.finish();
@@ -213,7 +221,8 @@ GST_START_TEST(test_eos_drains_held_frames) {
         fail_unless_equals_uint64(GST_BUFFER_DTS(before[i]), GST_BUFFER_DTS(expected));
         fail_unless_equals_uint64(GST_BUFFER_DURATION(before[i]), GST_BUFFER_DURATION(expected));
         fail_unless_equals_uint64(GST_BUFFER_OFFSET(before[i]), GST_BUFFER_OFFSET(expected));
-        fail_unless_equals_uint64(GST_BUFFER_OFFSET_END(before[i]), GST_BUFFER_OFFSET_END(expected));
+        fail_unless_equals_uint64(GST_BUFFER_OFFSET_END(before[i]),
+                                  GST_BUFFER_OFFSET_END(expected));
         gst_buffer_unref(expected);
     }
     unref_all(before);
@@ -245,7 +254,8 @@ GST_START_TEST(test_flushing_seek_no_stale_output) {
     Stream s(info, {{"smoother", "moving-average"}, {"lookahead", "3"}, {"post-messages", "true"}});
     FreedCounter freed;
     for (int i = 0; i < n; ++i)
-        fail_unless_equals_int(s.push_buffer(freed.track(s.frame(before_seek.images[i], i))), GST_FLOW_OK);
+        fail_unless_equals_int(s.push_buffer(freed.track(s.frame(before_seek.images[i], i))),
+                               GST_FLOW_OK);
     std::vector<GstBuffer*> out = s.pull_all();
     fail_unless_equals_int(out.size(), n - 3);
     unref_all(out);
@@ -266,8 +276,9 @@ GST_START_TEST(test_flushing_seek_no_stale_output) {
     out = s.finish();
     fail_unless_equals_int(out.size(), n);
     for (int i = 0; i < n; ++i)
-        fail_unless(GST_BUFFER_PTS(out[i]) == frame_pts(target + i), "output %d after the seek has PTS %" GST_TIME_FORMAT,
-                    i, GST_TIME_ARGS(GST_BUFFER_PTS(out[i])));
+        fail_unless(GST_BUFFER_PTS(out[i]) == frame_pts(target + i),
+                    "output %d after the seek has PTS %" GST_TIME_FORMAT, i,
+                    GST_TIME_ARGS(GST_BUFFER_PTS(out[i])));
     // The first frame after the seek is the seek target, unwarped.
     GstBuffer* first = make_frame(info, after_seek.images[0]);
     fail_unless(frames_identical(first, out[0], info), "the first frame after the seek was warped");
@@ -295,12 +306,14 @@ GST_START_TEST(test_caps_renegotiation) {
         video_info(GST_VIDEO_FORMAT_NV12, 160, 120),
     };
     const int per_caps = 8;
-    Stream s(infos[0], {{"smoother", "moving-average"}, {"lookahead", "2"}, {"post-messages", "true"}});
+    Stream s(infos[0],
+             {{"smoother", "moving-average"}, {"lookahead", "2"}, {"post-messages", "true"}});
     Timeline t;
     watch_src(s.element(), &t);
     std::vector<Shaky> seqs;
     for (const GstVideoInfo& info : infos)
-        seqs.push_back(shaky({GST_VIDEO_INFO_WIDTH(&info), GST_VIDEO_INFO_HEIGHT(&info)}, per_caps, true));
+        seqs.push_back(
+            shaky({GST_VIDEO_INFO_WIDTH(&info), GST_VIDEO_INFO_HEIGHT(&info)}, per_caps, true));
 
     std::vector<GstBuffer*> out;
     for (size_t c = 0; c < G_N_ELEMENTS(infos); ++c) {
@@ -319,9 +332,11 @@ GST_START_TEST(test_caps_renegotiation) {
     for (int i = 0; i < total; ++i) {
         const GstVideoInfo& info = infos[i / per_caps];
         fail_unless_equals_uint64(buffers[i].pts, frame_pts(i));
-        fail_unless(buffers[i].caps == caps_string(info), "frame %d went out in caps %s, came in %s", i,
-                    buffers[i].caps.c_str(), caps_string(info).c_str());
-        fail_unless(buffers[i].size >= GST_VIDEO_INFO_SIZE(&info), "frame %d: %zu bytes", i, buffers[i].size);
+        fail_unless(buffers[i].caps == caps_string(info),
+                    "frame %d went out in caps %s, came in %s", i, buffers[i].caps.c_str(),
+                    caps_string(info).c_str());
+        fail_unless(buffers[i].size >= GST_VIDEO_INFO_SIZE(&info), "frame %d: %zu bytes", i,
+                    buffers[i].size);
     }
     GstCaps* final_caps = gst_pad_get_current_caps(s.harness()->sinkpad);
     gchar* final_str = gst_caps_to_string(final_caps);
@@ -337,11 +352,13 @@ GST_START_TEST(test_caps_renegotiation) {
         fail_unless(!m[first].analysed, "caps %d: first frame analysed against the old caps", c);
         fail_unless(m[first].correction().is_identity());
         for (int i = first + 1; i < first + per_caps; ++i)
-            fail_unless(m[i].analysed && m[i].confidence > 0.3, "caps %d frame %d: analysed %d confidence %.2f", c, i,
-                        m[i].analysed, m[i].confidence);
+            fail_unless(m[i].analysed && m[i].confidence > 0.3,
+                        "caps %d frame %d: analysed %d confidence %.2f", c, i, m[i].analysed,
+                        m[i].confidence);
         // The first frame of each caps is output unwarped, in its own layout.
         GstBuffer* in = make_frame(infos[c], seqs[c].images[0]);
-        fail_unless(frames_identical(in, out[first], infos[c]), "caps %d: restarted frame changed", c);
+        fail_unless(frames_identical(in, out[first], infos[c]), "caps %d: restarted frame changed",
+                    c);
         gst_buffer_unref(in);
     }
     unref_all(out);
@@ -358,8 +375,10 @@ GST_START_TEST(test_no_timestamps) {
     const int n = 12;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 160, 120);
     const Shaky seq = shaky({160, 120}, n);
-    Stream bare(info, {{"smoother", sm.smoother}, {"lookahead", sm.lookahead}, {"post-messages", "true"}});
-    Stream stamped(info, {{"smoother", sm.smoother}, {"lookahead", sm.lookahead}, {"post-messages", "true"}});
+    Stream bare(
+        info, {{"smoother", sm.smoother}, {"lookahead", sm.lookahead}, {"post-messages", "true"}});
+    Stream stamped(
+        info, {{"smoother", sm.smoother}, {"lookahead", sm.lookahead}, {"post-messages", "true"}});
     for (int i = 0; i < n; ++i) {
         GstBuffer* b = make_frame(info, seq.images[i]);  // no timestamps at all
         fail_unless(!GST_BUFFER_PTS_IS_VALID(b) && !GST_BUFFER_DURATION_IS_VALID(b));
@@ -371,14 +390,16 @@ GST_START_TEST(test_no_timestamps) {
     for (int i = 0; i < n; ++i) {
         fail_unless(!GST_BUFFER_PTS_IS_VALID(out[i]) && !GST_BUFFER_DURATION_IS_VALID(out[i]),
                     "output %d gained a timestamp", i);
-        fail_unless(frames_identical(out[i], ref[i], info), "frame %d differs from the timestamped run", i);
+        fail_unless(frames_identical(out[i], ref[i], info),
+                    "frame %d differs from the timestamped run", i);
     }
     const auto m = bare.motions(), mr = stamped.motions();
     fail_unless_equals_int(m.size(), n);
     for (int i = 0; i < n; ++i) {
         fail_unless_equals_uint64(m[i].timestamp, GST_CLOCK_TIME_NONE);
         fail_unless(m[i].analysed == (i > 0), "frame %d: analysed %d", i, m[i].analysed);
-        fail_unless(m[i].correction_x == mr[i].correction_x && m[i].correction_y == mr[i].correction_y);
+        fail_unless(m[i].correction_x == mr[i].correction_x &&
+                    m[i].correction_y == mr[i].correction_y);
     }
     unref_all(out);
     unref_all(ref);
@@ -393,7 +414,8 @@ GST_START_TEST(test_one_frame_stream) {
     const SmootherCase& sm = kSmoothers[__i__];
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_NV12, 160, 120);
     const Shaky seq = shaky({160, 120}, 1, true);
-    Stream s(info, {{"smoother", sm.smoother}, {"lookahead", sm.lookahead}, {"post-messages", "true"}});
+    Stream s(info,
+             {{"smoother", sm.smoother}, {"lookahead", sm.lookahead}, {"post-messages", "true"}});
     Timeline t;
     watch_src(s.element(), &t);
     s.push(seq.images[0], 0);
@@ -421,7 +443,8 @@ GST_END_TEST;
 GST_START_TEST(test_empty_stream) {
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_I420, 160, 120);
     {
-        Stream s(info, {{"smoother", "moving-average"}, {"lookahead", "3"}, {"post-messages", "true"}});
+        Stream s(info,
+                 {{"smoother", "moving-average"}, {"lookahead", "3"}, {"post-messages", "true"}});
         std::vector<GstBuffer*> out = s.finish();
         fail_unless_equals_int(out.size(), 0);
         bool eos = false;

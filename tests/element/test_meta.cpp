@@ -27,8 +27,8 @@ const int kW = 320, kH = 240, kFrames = 30;
 // Dots drawn at fixed raw-frame positions: interior points, away from the
 // centre so that a rotation or zoom moves them differently.
 const std::vector<cv::Point2d>& dots() {
-    static const std::vector<cv::Point2d> d = {{60.3, 50.7}, {255.5, 48.2}, {160.0, 120.0}, {70.8, 190.4},
-                                               {250.2, 185.6}};
+    static const std::vector<cv::Point2d> d = {
+        {60.3, 50.7}, {255.5, 48.2}, {160.0, 120.0}, {70.8, 190.4}, {250.2, 185.6}};
     return d;
 }
 
@@ -44,7 +44,8 @@ const Shaky& clip() {
                 for (int x = 0; x < kW; ++x)
                     for (const cv::Point2d& p : dots()) {
                         const double r2 = (x - p.x) * (x - p.x) + (y - p.y) * (y - p.y);
-                        if (r2 < 64) f.at<float>(y, x) += float(150.0 * std::exp(-r2 / (2 * 1.6 * 1.6)));
+                        if (r2 < 64)
+                            f.at<float>(y, x) += float(150.0 * std::exp(-r2 / (2 * 1.6 * 1.6)));
                     }
             f.convertTo(m, CV_8U);
         }
@@ -89,8 +90,8 @@ int count_affine_metas(GstBuffer* b) {
 }
 
 struct Check {
-    double worst_px = 0;      // meta prediction against the dot found
-    double identity_px = 0;   // what assuming no warp would be off by
+    double worst_px = 0;     // meta prediction against the dot found
+    double identity_px = 0;  // what assuming no warp would be off by
     int dots = 0;
 };
 
@@ -112,7 +113,8 @@ Check run(const char* launch, GstVideoFormat out_format = GST_VIDEO_FORMAT_GRAY8
     for (int i = 0; i < kFrames; ++i) {
         GstBuffer* b = gst_harness_pull(h);
         fail_unless(b != nullptr, "%s: frame %d did not come out", launch, i);
-        const GstVideoAffineTransformationMeta* meta = gst_buffer_get_video_affine_transformation_meta(b);
+        const GstVideoAffineTransformationMeta* meta =
+            gst_buffer_get_video_affine_transformation_meta(b);
         fail_unless(meta != nullptr, "%s: frame %d has no affine meta", launch, i);
         fail_unless_equals_int(count_affine_metas(b), 1);
         const cv::Mat y = planes_of(b, out_info).at(0);
@@ -135,8 +137,10 @@ Check run(const char* launch, GstVideoFormat out_format = GST_VIDEO_FORMAT_GRAY8
     gst_element_set_bus(h->element, nullptr);
     gst_object_unref(bus);
     gst_harness_teardown(h);
-    std::printf("%s: meta vs dots worst %.3f px over %d dots (no warp assumed: %.2f px; mean confidence %.2f)\n",
-                launch, c.worst_px, c.dots, c.identity_px, confidence);
+    std::printf(
+        "%s: meta vs dots worst %.3f px over %d dots (no warp assumed: %.2f px; mean confidence "
+        "%.2f)\n",
+        launch, c.worst_px, c.dots, c.identity_px, confidence);
     return c;
 }
 
@@ -153,15 +157,17 @@ GST_START_TEST(test_meta_maps_raw_to_stabilized) {
     const Check c = run(kPipelines[__i__]);
     fail_unless(c.dots >= kFrames * 3, "%s: found only %d dots", kPipelines[__i__], c.dots);
     fail_unless(c.worst_px < 0.5, "%s: the meta is off by %g px", kPipelines[__i__], c.worst_px);
-    fail_unless(c.identity_px > 3.0, "%s: the output is hardly warped (%g px): the test cannot fail",
-                kPipelines[__i__], c.identity_px);
+    fail_unless(c.identity_px > 3.0,
+                "%s: the output is hardly warped (%g px): the test cannot fail", kPipelines[__i__],
+                c.identity_px);
 }
 GST_END_TEST;
 
 // Through a format conversion too (the meta is tagged "video" only, so
 // video filters copy it).
 GST_START_TEST(test_meta_survives_videoconvert) {
-    const Check c = run("disstab ! videoconvert ! capsfilter caps=video/x-raw,format=I420", GST_VIDEO_FORMAT_I420);
+    const Check c = run("disstab ! videoconvert ! capsfilter caps=video/x-raw,format=I420",
+                        GST_VIDEO_FORMAT_I420);
     fail_unless(c.dots >= kFrames * 3);
     fail_unless(c.worst_px < 0.6, "the meta is off by %g px", c.worst_px);
 }
@@ -182,11 +188,13 @@ GST_START_TEST(test_upstream_meta_is_replaced) {
     fail_unless_equals_int(int(out.size()), 5);
     for (size_t i = 0; i < out.size(); ++i) {
         fail_unless_equals_int(count_affine_metas(out[i]), 1);
-        const GstVideoAffineTransformationMeta* m = gst_buffer_get_video_affine_transformation_meta(out[i]);
+        const GstVideoAffineTransformationMeta* m =
+            gst_buffer_get_video_affine_transformation_meta(out[i]);
         fail_unless(std::abs(m->matrix[0] - 2.0f) > 0.5f, "frame %zu kept upstream's matrix", i);
         if (i == 0)
             for (int k = 0; k < 16; ++k)
-                fail_unless(m->matrix[k] == ((k % 5) == 0 ? 1.0f : 0.0f), "frame 0 matrix[%d] = %g", k, m->matrix[k]);
+                fail_unless(m->matrix[k] == ((k % 5) == 0 ? 1.0f : 0.0f), "frame 0 matrix[%d] = %g",
+                            k, m->matrix[k]);
     }
     unref_all(out);
 }

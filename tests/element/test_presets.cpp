@@ -67,7 +67,8 @@ GST_START_TEST(test_presets_load_their_values) {
         GstElement* expected = gst_element_factory_make("disstab", nullptr);
         for (const std::string& key : keys) {
             GParamSpec* spec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), key.c_str());
-            fail_unless(spec != nullptr, "preset %s: %s is not a property of disstab", p, key.c_str());
+            fail_unless(spec != nullptr, "preset %s: %s is not a property of disstab", p,
+                        key.c_str());
             fail_unless((spec->flags & G_PARAM_WRITABLE) && !(spec->flags & G_PARAM_CONSTRUCT_ONLY),
                         "preset %s: %s is not writable", p, key.c_str());
             gchar* text = g_key_file_get_value(kf, p, key.c_str(), nullptr);
@@ -77,8 +78,8 @@ GST_START_TEST(test_presets_load_their_values) {
             g_value_init(&want, spec->value_type);
             g_object_get_property(G_OBJECT(e), key.c_str(), &got);
             g_object_get_property(G_OBJECT(expected), key.c_str(), &want);
-            fail_unless(g_param_values_cmp(spec, &got, &want) == 0, "preset %s: %s is not %s after loading", p,
-                        key.c_str(), text);
+            fail_unless(g_param_values_cmp(spec, &got, &want) == 0,
+                        "preset %s: %s is not %s after loading", p, key.c_str(), text);
             g_value_unset(&got);
             g_value_unset(&want);
             g_free(text);

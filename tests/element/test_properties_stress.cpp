@@ -96,8 +96,8 @@ GST_START_TEST(test_hammer_every_playing_property) {
     fail_unless(sets > threads.size(), "the threads hardly ran (%u sets)", sets);
 
     // The last word: a configuration that shows itself in the output.
-    g_object_set(s.element(), "lookahead", 2u, "analysis-scale", 0.5,
-                 "max-shift-x", 1.0, "max-shift-y", 1.0, "max-angle", 0.5, "tripod", FALSE, nullptr);
+    g_object_set(s.element(), "lookahead", 2u, "analysis-scale", 0.5, "max-shift-x", 1.0,
+                 "max-shift-y", 1.0, "max-angle", 0.5, "tripod", FALSE, nullptr);
     gst_util_set_object_arg(G_OBJECT(s.element()), "smoother", "moving-average");
     gst_util_set_object_arg(G_OBJECT(s.element()), "border", "black");
     const size_t before_final = s.motions().size();
@@ -120,8 +120,7 @@ GST_START_TEST(test_hammer_every_playing_property) {
     }
 
     fail_unless_equals_int(out_pts.size(), n + extra);
-    for (size_t k = 0; k < out_pts.size(); ++k)
-        fail_unless_equals_uint64(out_pts[k], frame_pts(k));
+    for (size_t k = 0; k < out_pts.size(); ++k) fail_unless_equals_uint64(out_pts[k], frame_pts(k));
     const auto m = s.motions();
     fail_unless_equals_int(m.size(), n + extra);
     // One message per frame, in order: m[k] is frame k. The final settings
@@ -130,9 +129,10 @@ GST_START_TEST(test_hammer_every_playing_property) {
     // after them, finished with the settings they were taken in under.
     fail_unless(before_final <= size_t(n));
     for (size_t k = size_t(n); k < m.size(); ++k)
-        fail_unless(std::abs(m[k].correction_x) <= 1.0 + 1e-9 && std::abs(m[k].correction_y) <= 1.0 + 1e-9,
-                    "frame %zu after the final settings: correction (%.2f, %.2f) beyond 1 px", k, m[k].correction_x,
-                    m[k].correction_y);
+        fail_unless(
+            std::abs(m[k].correction_x) <= 1.0 + 1e-9 && std::abs(m[k].correction_y) <= 1.0 + 1e-9,
+            "frame %zu after the final settings: correction (%.2f, %.2f) beyond 1 px", k,
+            m[k].correction_x, m[k].correction_y);
     GstQuery* q = gst_query_new_latency();
     fail_unless(gst_element_query(s.element(), q));
     GstClockTime min = 0;
@@ -141,7 +141,8 @@ GST_START_TEST(test_hammer_every_playing_property) {
     fail_unless(min >= gst_util_uint64_scale_int_ceil(2 * GST_SECOND, kFpsD, kFpsN),
                 "latency %" GST_TIME_FORMAT " after lookahead=2", GST_TIME_ARGS(min));
     fail_unless_equals_int(s.count(GST_MESSAGE_ERROR), 0);
-    g_print("%zu properties, %u sets, %d released after the final settings\n", names.size(), sets, released);
+    g_print("%zu properties, %u sets, %d released after the final settings\n", names.size(), sets,
+            released);
 }
 GST_END_TEST;
 
@@ -167,10 +168,13 @@ GST_START_TEST(test_out_of_range_refused) {
             GParamSpecDouble* d = G_PARAM_SPEC_DOUBLE(p);
             add(G_TYPE_DOUBLE, [&](GValue* v) { g_value_set_double(v, d->maximum * 2 + 1); });
             if (d->minimum > -G_MAXDOUBLE)
-                add(G_TYPE_DOUBLE, [&](GValue* v) { g_value_set_double(v, d->minimum > 0 ? 0.0 : d->minimum - 1); });
+                add(G_TYPE_DOUBLE, [&](GValue* v) {
+                    g_value_set_double(v, d->minimum > 0 ? 0.0 : d->minimum - 1);
+                });
         } else if (G_IS_PARAM_SPEC_UINT(p)) {
             GParamSpecUInt* u = G_PARAM_SPEC_UINT(p);
-            if (u->maximum < G_MAXUINT) add(G_TYPE_UINT, [&](GValue* v) { g_value_set_uint(v, u->maximum + 1); });
+            if (u->maximum < G_MAXUINT)
+                add(G_TYPE_UINT, [&](GValue* v) { g_value_set_uint(v, u->maximum + 1); });
         } else if (G_IS_PARAM_SPEC_ENUM(p)) {
             add(G_PARAM_SPEC_VALUE_TYPE(p), [&](GValue* v) { g_value_set_enum(v, 9999); });
         } else {
@@ -184,8 +188,8 @@ GST_START_TEST(test_out_of_range_refused) {
             gchar* shown = g_strdup_value_contents(&v);
             ASSERT_WARNING(g_object_set_property(G_OBJECT(e), p->name, &v));
             g_object_get_property(G_OBJECT(e), p->name, &after);
-            fail_unless(g_param_values_cmp(p, &before, &after) == 0, "%s took the out-of-range value %s", p->name,
-                        shown);
+            fail_unless(g_param_values_cmp(p, &before, &after) == 0,
+                        "%s took the out-of-range value %s", p->name, shown);
             g_free(shown);
             g_value_unset(&before);
             g_value_unset(&after);

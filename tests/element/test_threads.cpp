@@ -23,7 +23,8 @@ struct Output {
 Output run(const GstVideoInfo& info, const Shaky& seq, const std::string& threads,
            const std::vector<std::pair<std::string, std::string>>& props) {
     Stream s(info, {{"post-messages", "true"}, {"threads", threads.c_str()}});
-    for (const auto& p : props) gst_util_set_object_arg(G_OBJECT(s.element()), p.first.c_str(), p.second.c_str());
+    for (const auto& p : props)
+        gst_util_set_object_arg(G_OBJECT(s.element()), p.first.c_str(), p.second.c_str());
     s.push_all(seq.images);
     Output out;
     out.buffers = s.finish();
@@ -62,15 +63,18 @@ GST_START_TEST(test_threads_bit_identical) {
     fail_unless_equals_int(int(one.motions.size()), int(two.motions.size()));
     int warped = 0;
     for (size_t i = 0; i < one.buffers.size(); ++i) {
-        fail_unless(frames_identical(one.buffers[i], two.buffers[i], info), "case %d frame %zu differs", __i__, i);
+        fail_unless(frames_identical(one.buffers[i], two.buffers[i], info),
+                    "case %d frame %zu differs", __i__, i);
         const Motion &a = one.motions[i], &b = two.motions[i];
-        fail_unless(a.dx == b.dx && a.dy == b.dy && a.dtheta == b.dtheta && a.confidence == b.confidence &&
-                        a.correction_x == b.correction_x && a.correction_theta == b.correction_theta,
+        fail_unless(a.dx == b.dx && a.dy == b.dy && a.dtheta == b.dtheta &&
+                        a.confidence == b.confidence && a.correction_x == b.correction_x &&
+                        a.correction_theta == b.correction_theta,
                     "case %d frame %zu: motion differs", __i__, i);
         warped += !a.correction().is_identity();
     }
     // ...and the comparison has teeth: frames were warped.
-    fail_unless(warped >= int(seq.images.size()) / 2, "case %d: only %d warped frames", __i__, warped);
+    fail_unless(warped >= int(seq.images.size()) / 2, "case %d: only %d warped frames", __i__,
+                warped);
     unref_all(one.buffers);
     unref_all(two.buffers);
 }

@@ -102,15 +102,18 @@ GST_START_TEST(test_round_trip_same_output) {
     const std::string path = temp_path("roundtrip.csv");
     Run written, replayed;
     run(written, kW, kH, "transform-file=" + path);
-    fail_unless_equals_int(count_lines(path), kFrames + 2);  // version line, column names, one per frame
+    fail_unless_equals_int(count_lines(path),
+                           kFrames + 2);  // version line, column names, one per frame
     run(replayed, kW, kH, "transform-input=" + path);
     fail_unless_equals_int(int(replayed.out.size()), kFrames);
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, kW, kH);
     int corrected = 0;
     for (int i = 0; i < kFrames; ++i) {
         fail_unless(frames_identical(written.out[i], replayed.out[i], info), "frame %d differs", i);
-        fail_unless(std::abs(written.messages[i].correction_x - replayed.messages[i].correction_x) < 1e-9);
-        fail_unless(std::abs(written.messages[i].correction_theta - replayed.messages[i].correction_theta) < 1e-9);
+        fail_unless(std::abs(written.messages[i].correction_x - replayed.messages[i].correction_x) <
+                    1e-9);
+        fail_unless(std::abs(written.messages[i].correction_theta -
+                             replayed.messages[i].correction_theta) < 1e-9);
         corrected += std::abs(written.messages[i].correction_x) > 1.0;
     }
     fail_unless(corrected > kFrames / 3, "only %d corrected frames", corrected);
@@ -132,12 +135,13 @@ GST_START_TEST(test_apply_at_another_resolution) {
     const GstVideoInfo big_info = video_info(GST_VIDEO_FORMAT_GRAY8, 1280, 720);
     for (int i = 0; i < kFrames; ++i) {
         const Motion &s = small.messages[i], &b = big.messages[i];
-        fail_unless(std::abs(b.correction_x - 2.0 * s.correction_x) < 1e-9, "frame %d: x %g vs %g", i,
-                    b.correction_x, s.correction_x);
-        fail_unless(std::abs(b.correction_y - 1.5 * s.correction_y) < 1e-9, "frame %d: y %g vs %g", i,
-                    b.correction_y, s.correction_y);
+        fail_unless(std::abs(b.correction_x - 2.0 * s.correction_x) < 1e-9, "frame %d: x %g vs %g",
+                    i, b.correction_x, s.correction_x);
+        fail_unless(std::abs(b.correction_y - 1.5 * s.correction_y) < 1e-9, "frame %d: y %g vs %g",
+                    i, b.correction_y, s.correction_y);
         fail_unless(std::abs(b.correction_theta - s.correction_theta) < 1e-12);
-        fail_unless(std::abs(b.dx - 2.0 * s.dx) < 1e-9 && std::abs(b.confidence - s.confidence) < 1e-12);
+        fail_unless(std::abs(b.dx - 2.0 * s.dx) < 1e-9 &&
+                    std::abs(b.confidence - s.confidence) < 1e-12);
         fail_unless(b.timestamp == s.timestamp);
         // pixels: 1280x720 output scaled to 640x480 against the 640x480 output
         // (a rotation under the change of aspect ratio is only approximate:
@@ -150,8 +154,10 @@ GST_START_TEST(test_apply_at_another_resolution) {
         cv::absdiff(down(inner), ref(inner), d);
         worst = std::max(worst, cv::mean(d)[0]);
     }
-    std::printf("transform-input at 1280x720 from 640x480: worst mean |downscaled - 640x480 output| %.2f grey levels\n",
-                worst);
+    std::printf(
+        "transform-input at 1280x720 from 640x480: worst mean |downscaled - 640x480 output| %.2f "
+        "grey levels\n",
+        worst);
     fail_unless(worst < 6.0, "outputs differ by %g grey levels", worst);
     std::remove(path.c_str());
 }
@@ -165,15 +171,21 @@ GST_START_TEST(test_resmooth) {
     run(written, kW, kH, "transform-file=" + path);
     run(same, kW, kH, "transform-input-mode=resmooth transform-input=" + path);
     for (int i = 0; i < kFrames; ++i) {
-        fail_unless(std::abs(written.messages[i].correction_x - same.messages[i].correction_x) < 1e-6, "frame %d", i);
-        fail_unless(std::abs(written.messages[i].path_x - same.messages[i].path_x) < 1e-6, "frame %d", i);
+        fail_unless(
+            std::abs(written.messages[i].correction_x - same.messages[i].correction_x) < 1e-6,
+            "frame %d", i);
+        fail_unless(std::abs(written.messages[i].path_x - same.messages[i].path_x) < 1e-6,
+                    "frame %d", i);
     }
-    run(longer, kW, kH, "transform-input-mode=resmooth smoother=moving-average lookahead=6 transform-input=" + path);
+    run(longer, kW, kH,
+        "transform-input-mode=resmooth smoother=moving-average lookahead=6 transform-input=" +
+            path);
     fail_unless_equals_int(int(longer.out.size()), kFrames);
     double differs = 0;
     for (int i = 0; i < kFrames; ++i) {
         fail_unless(std::abs(written.messages[i].path_x - longer.messages[i].path_x) < 1e-6);
-        differs = std::max(differs, std::abs(written.messages[i].correction_x - longer.messages[i].correction_x));
+        differs = std::max(
+            differs, std::abs(written.messages[i].correction_x - longer.messages[i].correction_x));
     }
     fail_unless(differs > 0.5, "the longer smoother changed nothing (%g)", differs);
     std::remove(path.c_str());
@@ -213,11 +225,13 @@ GST_START_TEST(test_found_by_timestamp) {
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, kW, kH);
     for (int i = 10; i < kFrames; ++i) {
         GstBuffer* in = make_frame(info, clip().images[i]);
-        fail_unless(frames_identical(in, partial.out[i], info), "frame %d without a record was changed", i);
+        fail_unless(frames_identical(in, partial.out[i], info),
+                    "frame %d without a record was changed", i);
         gst_buffer_unref(in);
         fail_unless(partial.messages[i].correction_x == 0.0 && partial.messages[i].zoom == 1.0);
     }
-    fail_unless(std::abs(partial.messages[5].correction_x - written.messages[5].correction_x) < 1e-9);
+    fail_unless(std::abs(partial.messages[5].correction_x - written.messages[5].correction_x) <
+                1e-9);
     fail_unless_equals_int(partial.count(GST_MESSAGE_WARNING), 1);
     std::remove(path.c_str());
     std::remove(short_path.c_str());
@@ -234,19 +248,22 @@ GST_START_TEST(test_unreadable_file_fails_the_state_change) {
     };
     const std::string garbage = temp_path("garbage.csv");
     std::ofstream(garbage) << "not,a,transform,file\n";
-    for (const Case& c : {Case{"transform-input", temp_path("missing.csv"), GST_RESOURCE_ERROR_OPEN_READ},
-                          Case{"transform-input", garbage, GST_RESOURCE_ERROR_OPEN_READ},
-                          Case{"transform-file", "/nonexistent-dir/out.csv", GST_RESOURCE_ERROR_OPEN_WRITE}}) {
+    for (const Case& c :
+         {Case{"transform-input", temp_path("missing.csv"), GST_RESOURCE_ERROR_OPEN_READ},
+          Case{"transform-input", garbage, GST_RESOURCE_ERROR_OPEN_READ},
+          Case{"transform-file", "/nonexistent-dir/out.csv", GST_RESOURCE_ERROR_OPEN_WRITE}}) {
         GstElement* e = gst_element_factory_make("disstab", nullptr);
         GstBus* bus = gst_bus_new();
         gst_element_set_bus(e, bus);
         g_object_set(e, c.property, c.path.c_str(), NULL);
-        fail_unless_equals_int(gst_element_set_state(e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+        fail_unless_equals_int(gst_element_set_state(e, GST_STATE_PAUSED),
+                               GST_STATE_CHANGE_FAILURE);
         GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
         fail_unless(m != nullptr, "%s=%s: no error message", c.property, c.path.c_str());
         GError* err = nullptr;
         gst_message_parse_error(m, &err, nullptr);
-        fail_unless(err->domain == GST_RESOURCE_ERROR && err->code == c.code, "%s: %s", c.path.c_str(), err->message);
+        fail_unless(err->domain == GST_RESOURCE_ERROR && err->code == c.code, "%s: %s",
+                    c.path.c_str(), err->message);
         g_error_free(err);
         gst_message_unref(m);
         gst_element_set_state(e, GST_STATE_NULL);

@@ -73,8 +73,8 @@ Run run(const Clip& c, std::initializer_list<std::pair<const char*, const char*>
 // How far the output's view of the scene is from `reference` (a camera
 // pose): the correction applied on top of the frame's pose, against it.
 // Translation in px at the frame centre, angle in degrees.
-void view_error(const Motion& m, const RigidTransform& pose, const RigidTransform& reference, double& px,
-                double& deg) {
+void view_error(const Motion& m, const RigidTransform& pose, const RigidTransform& reference,
+                double& px, double& deg) {
     const RigidTransform shown = disstab::compose(m.correction(), pose);
     const RigidTransform diff = disstab::compose(shown, disstab::inverse(reference));
     px = std::hypot(diff.dx_px, diff.dy_px);
@@ -104,19 +104,22 @@ GST_START_TEST(test_tripod_holds_a_static_view) {
         worst_deg = std::max(worst_deg, deg);
         view_error(smooth.messages[i], c.poses[i], c.poses[0], px, deg);
         smooth_px = std::max(smooth_px, px);
-        fail_unless(!tripod.messages[i].reanchored || i == 0, "re-anchored at frame %zu without a reason", i);
+        fail_unless(!tripod.messages[i].reanchored || i == 0,
+                    "re-anchored at frame %zu without a reason", i);
         if (i > 0) {
             rms_in += mean_abs_difference(c.images[i], c.images[0]);
             rms_out += mean_abs_difference(tripod.luma[i], tripod.luma[0]);
         }
     }
     const double n = double(c.poses.size() - 1);
-    std::printf("tripod: worst view error %.3f px %.4f deg (kalman: %.2f px); mean |frame - frame 0| "
-                "in %.2f, out %.2f grey levels\n",
-                worst_px, worst_deg, smooth_px, rms_in / n, rms_out / n);
+    std::printf(
+        "tripod: worst view error %.3f px %.4f deg (kalman: %.2f px); mean |frame - frame 0| "
+        "in %.2f, out %.2f grey levels\n",
+        worst_px, worst_deg, smooth_px, rms_in / n, rms_out / n);
     fail_unless(worst_px < 0.25, "tripod view moved by %g px", worst_px);
     fail_unless(worst_deg < 0.05, "tripod view turned by %g deg", worst_deg);
-    fail_unless(smooth_px > 1.0, "the smoother holds the view as well (%g px): the test cannot fail", smooth_px);
+    fail_unless(smooth_px > 1.0,
+                "the smoother holds the view as well (%g px): the test cannot fail", smooth_px);
     fail_unless(rms_out / n < 0.25 * rms_in / n, "pixels: out %g, in %g", rms_out / n, rms_in / n);
     fail_unless_equals_int(tripod.max_held, 0);  // latency 0 despite lookahead=5
     fail_unless(tripod.messages[0].reanchored);
@@ -136,15 +139,18 @@ GST_START_TEST(test_tripod_reanchors_when_the_view_is_lost) {
             if (i > 0) ++reanchors;
             anchor = int(i);
             // the new reference is shown as it is
-            fail_unless(std::abs(r.messages[i].correction_x) < 1e-9 && std::abs(r.messages[i].correction_y) < 1e-9,
+            fail_unless(std::abs(r.messages[i].correction_x) < 1e-9 &&
+                            std::abs(r.messages[i].correction_y) < 1e-9,
                         "frame %zu re-anchored with a correction", i);
         }
         double px = 0, deg = 0;
         view_error(r.messages[i], c.poses[i], c.poses[anchor], px, deg);
         worst_px = std::max(worst_px, px);
     }
-    std::printf("tripod with a pan: %d re-anchors, worst view error against the current reference %.3f px\n",
-                reanchors, worst_px);
+    std::printf(
+        "tripod with a pan: %d re-anchors, worst view error against the current reference %.3f "
+        "px\n",
+        reanchors, worst_px);
     fail_unless(reanchors >= 2 && reanchors <= 8, "%d re-anchors", reanchors);
     fail_unless(worst_px < 0.4, "view error %g px", worst_px);
 }
@@ -164,7 +170,8 @@ GST_START_TEST(test_rotation_false_corrects_translation_only) {
         const RigidTransform truth = disstab::synth::motion_between(c.poses[i - 1], c.poses[i]);
         worst_px = std::max(worst_px, std::hypot(m.dx - truth.dx_px, m.dy - truth.dy_px));
     }
-    std::printf("rotation=false: worst translation error %.3f px under a %.1f deg RMS roll\n", worst_px, 0.6);
+    std::printf("rotation=false: worst translation error %.3f px under a %.1f deg RMS roll\n",
+                worst_px, 0.6);
     fail_unless(worst_px < 0.15, "translation error %g px", worst_px);
 
     GstElement* e = gst_element_factory_make("disstab", nullptr);
@@ -172,7 +179,8 @@ GST_START_TEST(test_rotation_false_corrects_translation_only) {
     gint model = -1;
     g_object_set(e, "rotation", FALSE, NULL);
     g_object_get(e, "rotation", &rotation, "motion-model", &model, NULL);
-    fail_unless(!rotation && model == 0, "rotation=false: rotation %d, motion-model %d", rotation, model);
+    fail_unless(!rotation && model == 0, "rotation=false: rotation %d, motion-model %d", rotation,
+                model);
     g_object_set(e, "motion-model", 2, NULL);  // similarity
     g_object_set(e, "rotation", TRUE, NULL);
     g_object_get(e, "motion-model", &model, NULL);

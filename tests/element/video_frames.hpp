@@ -33,7 +33,8 @@ inline std::vector<PlaneSpec> plane_specs(GstVideoFormat format) {
         case GST_VIDEO_FORMAT_GRAY8:  // full range by default: black is 0
             return {{CV_8UC1, 1, cv::Scalar(0)}};
         case GST_VIDEO_FORMAT_I420:  // limited range by default
-            return {{CV_8UC1, 1, cv::Scalar(16)}, {CV_8UC1, 2, cv::Scalar(128)},
+            return {{CV_8UC1, 1, cv::Scalar(16)},
+                    {CV_8UC1, 2, cv::Scalar(128)},
                     {CV_8UC1, 2, cv::Scalar(128)}};
         case GST_VIDEO_FORMAT_NV12:
             return {{CV_8UC1, 1, cv::Scalar(16)}, {CV_8UC2, 2, cv::Scalar(128, 128)}};

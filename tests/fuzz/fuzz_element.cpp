@@ -41,10 +41,12 @@ void check_bus(GstBus* bus) {
             GError* err = nullptr;
             gchar* dbg = nullptr;
             gst_message_parse_error(m, &err, &dbg);
-            fail(std::string("ERROR message: ") + (err ? err->message : "?") + " (" + (dbg ? dbg : "") + ")");
+            fail(std::string("ERROR message: ") + (err ? err->message : "?") + " (" +
+                 (dbg ? dbg : "") + ")");
         }
         const GstStructure* s = gst_message_get_structure(m);
-        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT && s && gst_structure_has_name(s, "disstab")) {
+        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT && s &&
+            gst_structure_has_name(s, "disstab")) {
             for (int i = 0; i < gst_structure_n_fields(s); ++i) {
                 const char* name = gst_structure_nth_field_name(s, i);
                 const GValue* v = gst_structure_get_value(s, name);
@@ -62,10 +64,13 @@ void set_property(GstElement* e, const char* name, FuzzedDataProvider& in) {
     if (!p) return;
     if (G_IS_PARAM_SPEC_ENUM(p)) {
         GEnumClass* k = G_PARAM_SPEC_ENUM(p)->enum_class;
-        g_object_set(e, name, k->values[in.ConsumeIntegralInRange<guint>(0, k->n_values - 1)].value, nullptr);
+        g_object_set(e, name, k->values[in.ConsumeIntegralInRange<guint>(0, k->n_values - 1)].value,
+                     nullptr);
     } else if (G_IS_PARAM_SPEC_UINT(p)) {
         GParamSpecUInt* u = G_PARAM_SPEC_UINT(p);
-        g_object_set(e, name, in.ConsumeIntegralInRange<guint>(u->minimum, std::min<guint>(u->maximum, 8)), nullptr);
+        g_object_set(e, name,
+                     in.ConsumeIntegralInRange<guint>(u->minimum, std::min<guint>(u->maximum, 8)),
+                     nullptr);
     } else if (G_IS_PARAM_SPEC_DOUBLE(p)) {
         GParamSpecDouble* d = G_PARAM_SPEC_DOUBLE(p);
         const double hi = std::min(d->maximum, 100.0);
@@ -78,8 +83,8 @@ void set_property(GstElement* e, const char* name, FuzzedDataProvider& in) {
 }
 
 GstCaps* make_caps(const char* format, int w, int h, bool rate) {
-    GstCaps* c = gst_caps_new_simple("video/x-raw", "format", G_TYPE_STRING, format, "width", G_TYPE_INT, w,
-                                     "height", G_TYPE_INT, h, nullptr);
+    GstCaps* c = gst_caps_new_simple("video/x-raw", "format", G_TYPE_STRING, format, "width",
+                                     G_TYPE_INT, w, "height", G_TYPE_INT, h, nullptr);
     gst_caps_set_simple(c, "framerate", GST_TYPE_FRACTION, rate ? 30 : 0, 1, nullptr);
     return c;
 }
@@ -89,16 +94,20 @@ GstCaps* make_caps(const char* format, int w, int h, bool rate) {
 GstPadProbeReturn check_output(GstPad*, GstPadProbeInfo* info, gpointer data) {
     auto* out = static_cast<GstVideoInfo*>(data);
     const bool is_buffer = GST_PAD_PROBE_INFO_TYPE(info) & GST_PAD_PROBE_TYPE_BUFFER;
-    if (GstEvent* ev = is_buffer ? nullptr : GST_PAD_PROBE_INFO_EVENT(info); ev && GST_EVENT_TYPE(ev) == GST_EVENT_CAPS) {
+    if (GstEvent* ev = is_buffer ? nullptr : GST_PAD_PROBE_INFO_EVENT(info);
+        ev && GST_EVENT_TYPE(ev) == GST_EVENT_CAPS) {
         GstCaps* caps = nullptr;
         gst_event_parse_caps(ev, &caps);
         if (!gst_video_info_from_caps(out, caps)) fail("output caps are not video");
     } else if (GstBuffer* b = is_buffer ? GST_PAD_PROBE_INFO_BUFFER(info) : nullptr) {
-        if (GST_VIDEO_INFO_FORMAT(out) == GST_VIDEO_FORMAT_UNKNOWN) fail("a buffer before any caps");
+        if (GST_VIDEO_INFO_FORMAT(out) == GST_VIDEO_FORMAT_UNKNOWN)
+            fail("a buffer before any caps");
         if (gst_buffer_get_size(b) < out->size)
-            fail("output buffer of " + std::to_string(gst_buffer_get_size(b)) + " bytes, its caps " +
-                 std::to_string(out->width) + "x" + std::to_string(out->height) + " " +
-                 gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(out)) + " need " + std::to_string(out->size));
+            fail("output buffer of " + std::to_string(gst_buffer_get_size(b)) +
+                 " bytes, its caps " + std::to_string(out->width) + "x" +
+                 std::to_string(out->height) + " " +
+                 gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(out)) + " need " +
+                 std::to_string(out->size));
     }
     return GST_PAD_PROBE_OK;
 }
@@ -126,16 +135,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     gst_element_set_bus(e, bus);
     GstVideoInfo out_info;
     gst_video_info_init(&out_info);
-    gst_pad_add_probe(h->sinkpad, GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
-                      check_output, &out_info, nullptr);
+    gst_pad_add_probe(
+        h->sinkpad,
+        GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+        check_output, &out_info, nullptr);
     g_object_set(e, "threads", 1u, "post-messages", TRUE, nullptr);
-    for (const char* name : {"method", "smoother", "lookahead", "analysis-scale", "compensation", "border",
-                             "motion-model", "tripod", "max-shift-x", "max-shift-y", "max-angle",
-                             "zoom-percent", "zoom-speed", "kmeans-flow", "kalman-process-noise"})
+    for (const char* name :
+         {"method", "smoother", "lookahead", "analysis-scale", "compensation", "border",
+          "motion-model", "tripod", "max-shift-x", "max-shift-y", "max-angle", "zoom-percent",
+          "zoom-speed", "kmeans-flow", "kalman-process-noise"})
         if (in.ConsumeIntegralInRange(0, 2) == 0) set_property(e, name, in);
 
     auto new_caps = [&](GstVideoInfo* info) {
-        const char* format = kFormats[in.ConsumeIntegralInRange<std::size_t>(0, G_N_ELEMENTS(kFormats) - 1)];
+        const char* format =
+            kFormats[in.ConsumeIntegralInRange<std::size_t>(0, G_N_ELEMENTS(kFormats) - 1)];
         const int w = in.ConsumeIntegralInRange(1, 96), h_px = in.ConsumeIntegralInRange(1, 96);
         GstCaps* caps = make_caps(format, w, h_px, in.ConsumeBool());
         gst_video_info_from_caps(info, caps);
@@ -151,9 +164,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         // Mostly the negotiated size; sometimes truncated, sometimes longer.
         gsize len = info.size;
         switch (in.ConsumeIntegralInRange(0, 7)) {
-        case 0: len = in.ConsumeIntegralInRange<gsize>(0, info.size); break;
-        case 1: len = info.size + in.ConsumeIntegralInRange<gsize>(1, 64); break;
-        default: break;
+            case 0:
+                len = in.ConsumeIntegralInRange<gsize>(0, info.size);
+                break;
+            case 1:
+                len = info.size + in.ConsumeIntegralInRange<gsize>(1, 64);
+                break;
+            default:
+                break;
         }
         GstBuffer* buf = gst_buffer_new_allocate(nullptr, len, nullptr);
         GstMapInfo map;
@@ -163,10 +181,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             map.data[k] = bytes.empty() ? std::uint8_t(k * 37 + i * 5) : bytes[k % bytes.size()];
         gst_buffer_unmap(buf, &map);
         switch (in.ConsumeIntegralInRange(0, 7)) {
-        case 0: break;  // no PTS
-        case 1: pts = pts > GST_SECOND / 10 ? pts - GST_SECOND / 10 : 0; GST_BUFFER_PTS(buf) = pts; break;
-        case 2: pts += GST_SECOND; GST_BUFFER_PTS(buf) = pts; break;
-        default: pts += GST_SECOND / 30; GST_BUFFER_PTS(buf) = pts; GST_BUFFER_DURATION(buf) = GST_SECOND / 30; break;
+            case 0:
+                break;  // no PTS
+            case 1:
+                pts = pts > GST_SECOND / 10 ? pts - GST_SECOND / 10 : 0;
+                GST_BUFFER_PTS(buf) = pts;
+                break;
+            case 2:
+                pts += GST_SECOND;
+                GST_BUFFER_PTS(buf) = pts;
+                break;
+            default:
+                pts += GST_SECOND / 30;
+                GST_BUFFER_PTS(buf) = pts;
+                GST_BUFFER_DURATION(buf) = GST_SECOND / 30;
+                break;
         }
         if (in.ConsumeIntegralInRange(0, 7) == 0) GST_BUFFER_FLAG_SET(buf, GST_BUFFER_FLAG_DISCONT);
         gst_harness_push(h, buf);  // a not-negotiated or dropped buffer is fine

@@ -77,12 +77,18 @@ void check_result(const FrameResult& r, const StabilizerConfig& config) {
 double edgy(FuzzedDataProvider& in, double lo, double hi) {
     const int pick = in.ConsumeIntegralInRange(0, 15);
     switch (pick) {
-    case 0: return 0.0;
-    case 1: return -1.0;
-    case 2: return lo;
-    case 3: return hi;
-    case 4: return hi * 10.0;
-    default: return in.ConsumeFloatingPointInRange(lo, hi);
+        case 0:
+            return 0.0;
+        case 1:
+            return -1.0;
+        case 2:
+            return lo;
+        case 3:
+            return hi;
+        case 4:
+            return hi * 10.0;
+        default:
+            return in.ConsumeFloatingPointInRange(lo, hi);
     }
 }
 
@@ -103,11 +109,21 @@ StabilizerConfig decode_config(FuzzedDataProvider& in) {
     c.border.hold_frames = in.ConsumeIntegralInRange(0, 4);
     // Mostly (0, 1]; sometimes a value the stabilizer must refuse.
     switch (in.ConsumeIntegralInRange(0, 15)) {
-    case 0: c.analysis_scale = 0.0; break;
-    case 1: c.analysis_scale = 1.5; break;
-    case 2: c.analysis_scale = std::nan(""); break;
-    case 3: c.analysis_scale = 1.0; break;
-    default: c.analysis_scale = in.ConsumeFloatingPointInRange(0.05, 1.0); break;
+        case 0:
+            c.analysis_scale = 0.0;
+            break;
+        case 1:
+            c.analysis_scale = 1.5;
+            break;
+        case 2:
+            c.analysis_scale = std::nan("");
+            break;
+        case 3:
+            c.analysis_scale = 1.0;
+            break;
+        default:
+            c.analysis_scale = in.ConsumeFloatingPointInRange(0.05, 1.0);
+            break;
     }
     c.analysis_max_px = in.ConsumeBool() ? 480 : in.ConsumeIntegralInRange(0, 96);
     // The element always uses 32; the core takes any value, and tiny frames
@@ -121,7 +137,8 @@ StabilizerConfig decode_config(FuzzedDataProvider& in) {
     }
     c.reference.min_confidence = in.ConsumeFloatingPointInRange(0.0, 1.0);
     c.reference.max_offset_fraction = in.ConsumeFloatingPointInRange(0.0, 1.0);
-    c.kmeans.flow = static_cast<DenseFlowKind>(in.ConsumeIntegralInRange(0, int(DenseFlowKind::DISFine)));
+    c.kmeans.flow =
+        static_cast<DenseFlowKind>(in.ConsumeIntegralInRange(0, int(DenseFlowKind::DISFine)));
     c.kmeans.dis_preset = in.ConsumeIntegralInRange(0, 2);
     c.kalman.process_noise = edgy(in, 1e-6, 1.0);
     c.kalman.measurement_noise = edgy(in, 1e-3, 100.0);
@@ -148,7 +165,8 @@ std::vector<Frame> decode_frames(FuzzedDataProvider& in, Layout layout, cv::Size
         for (int y = 0; y < m.rows; ++y) {
             std::uint8_t* row = m.ptr<std::uint8_t>(y);
             for (int x = 0; x < m.cols * m.channels(); ++x, ++k)
-                row[x] = pool.empty() ? std::uint8_t(k * 37 + (k >> 3) * 11) : pool[k % pool.size()];
+                row[x] =
+                    pool.empty() ? std::uint8_t(k * 37 + (k >> 3) * 11) : pool[k % pool.size()];
         }
     };
     Frame first;
@@ -163,7 +181,8 @@ std::vector<Frame> decode_frames(FuzzedDataProvider& in, Layout layout, cv::Size
     std::vector<Frame> frames{first};
     for (int i = 1; i < count; ++i) {
         const int dx = in.ConsumeIntegralInRange(-8, 8), dy = in.ConsumeIntegralInRange(-8, 8);
-        const int noise = in.ConsumeIntegralInRange(0, 3) == 0 ? 255 : in.ConsumeIntegralInRange(0, 8);
+        const int noise =
+            in.ConsumeIntegralInRange(0, 3) == 0 ? 255 : in.ConsumeIntegralInRange(0, 8);
         Frame f;
         for (const cv::Mat& p : first.planes) {
             const int sx = p.cols == size.width ? 1 : 2, sy = p.rows == size.height ? 1 : 2;
@@ -176,8 +195,10 @@ std::vector<Frame> decode_frames(FuzzedDataProvider& in, Layout layout, cv::Size
                     for (int c = 0; c < n; ++c) {
                         int v = p.ptr<std::uint8_t>(yy)[xx * n + c];
                         if (noise > 0)
-                            v += int((unsigned(x * 131 + y * 71 + c * 29 + i * 17) * 2654435761u) >> 24) %
-                                     (2 * noise + 1) - noise;
+                            v += int((unsigned(x * 131 + y * 71 + c * 29 + i * 17) * 2654435761u) >>
+                                     24) %
+                                     (2 * noise + 1) -
+                                 noise;
                         m.ptr<std::uint8_t>(y)[x * n + c] = cv::saturate_cast<std::uint8_t>(v);
                     }
                 }
@@ -198,9 +219,12 @@ std::vector<PlaneFormat> plane_formats(Layout layout) {
 
 LumaSource luma_source(Layout layout) {
     switch (layout) {
-    case Layout::RGBA: return LumaSource::RGBA;
-    case Layout::BGRA: return LumaSource::BGRA;
-    default: return LumaSource::Grey;
+        case Layout::RGBA:
+            return LumaSource::RGBA;
+        case Layout::BGRA:
+            return LumaSource::BGRA;
+        default:
+            return LumaSource::Grey;
     }
 }
 
@@ -228,7 +252,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Layout layout = static_cast<Layout>(in.ConsumeIntegralInRange(0, 3));
     // Events between frames: 0 none, 1 discontinuity, 2 a new configuration.
     std::vector<int> events;
-    for (int i = 0; i < count; ++i) events.push_back(in.ConsumeIntegralInRange(0, 7) < 6 ? 0 : in.ConsumeIntegralInRange(1, 2));
+    for (int i = 0; i < count; ++i)
+        events.push_back(in.ConsumeIntegralInRange(0, 7) < 6 ? 0 : in.ConsumeIntegralInRange(1, 2));
     const StabilizerConfig second = decode_config(in);
     const std::vector<Frame> frames = decode_frames(in, layout, frame_size, count);
 
@@ -261,7 +286,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     pop_and_render(*stab, frames, layout, rendered);
     if (rendered != pushed) {
         std::fprintf(stderr, "fuzz_stabilizer: %llu frames pushed, %llu came out\n",
-                     static_cast<unsigned long long>(pushed), static_cast<unsigned long long>(rendered));
+                     static_cast<unsigned long long>(pushed),
+                     static_cast<unsigned long long>(rendered));
         std::abort();
     }
     return 0;

@@ -74,11 +74,16 @@ int main(int argc, char** argv) {
     int width = 640, height = 480, frames = 300, warmup = 10;
     std::string element = "disstab";
     for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--width")) width = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--height")) height = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--warmup")) warmup = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--element")) element = argv[i + 1];
+        if (!std::strcmp(argv[i], "--width"))
+            width = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--height"))
+            height = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--frames"))
+            frames = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--warmup"))
+            warmup = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--element"))
+            element = argv[i + 1];
         else {
             std::fprintf(stderr, "unknown option %s\n", argv[i]);
             return 2;
@@ -107,8 +112,8 @@ int main(int argc, char** argv) {
 
     gst_element_set_state(pipeline, GST_STATE_PLAYING);
     GstBus* bus = gst_element_get_bus(pipeline);
-    GstMessage* msg = gst_bus_timed_pop_filtered(bus, 600 * GST_SECOND,
-                                                 GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+    GstMessage* msg = gst_bus_timed_pop_filtered(
+        bus, 600 * GST_SECOND, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
     int rc = 0;
     if (!msg || GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ERROR) {
         std::fprintf(stderr, "pipeline failed\n");
@@ -134,10 +139,11 @@ int main(int argc, char** argv) {
     std::sort(cpu.begin(), cpu.end());
     double load[1] = {0};
     if (getloadavg(load, 1) != 1) load[0] = -1;
-    std::printf("%-28s %4dx%-4d %3zu frames: wall mean %6.2f median %6.2f p95 %6.2f max %6.2f ms | "
-                "thread CPU mean %6.2f median %6.2f ms | load %.1f\n",
-                element.c_str(), width, height, ms.size(), sum / ms.size(), ms[ms.size() / 2],
-                ms[std::min(ms.size() - 1, size_t(ms.size() * 0.95))], ms.back(), cpu_sum / cpu.size(),
-                cpu[cpu.size() / 2], load[0]);
+    std::printf(
+        "%-28s %4dx%-4d %3zu frames: wall mean %6.2f median %6.2f p95 %6.2f max %6.2f ms | "
+        "thread CPU mean %6.2f median %6.2f ms | load %.1f\n",
+        element.c_str(), width, height, ms.size(), sum / ms.size(), ms[ms.size() / 2],
+        ms[std::min(ms.size() - 1, size_t(ms.size() * 0.95))], ms.back(), cpu_sum / cpu.size(),
+        cpu[cpu.size() / 2], load[0]);
     return 0;
 }

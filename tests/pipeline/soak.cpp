@@ -68,10 +68,12 @@ GstPadProbeReturn on_buffer(GstPad*, GstPadProbeInfo*, gpointer data) {
             gst_util_set_object_arg(G_OBJECT(s->dut), "smoother", "moving-average");
         else
             gst_util_set_object_arg(G_OBJECT(s->dut), "smoother", "kalman");
-        g_object_set(s->dut, "lookahead", guint(k % 2 ? 3 : 0), "analysis-scale", k % 4 < 2 ? 0.5 : 0.4, nullptr);
+        g_object_set(s->dut, "lookahead", guint(k % 2 ? 3 : 0), "analysis-scale",
+                     k % 4 < 2 ? 0.5 : 0.4, nullptr);
     }
     if (n % s->sample_every == 0) {
-        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - s->start).count();
+        const double t =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - s->start).count();
         s->samples.push_back({n, t, rss_kb()});
         if (s->csv) {
             std::fprintf(s->csv, "%ld,%.2f,%ld\n", n, t, s->samples.back().rss);
@@ -91,14 +93,22 @@ int main(int argc, char** argv) {
     State st;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i], v = argv[i + 1];
-        if (a == "--frames") frames = std::atol(v.c_str());
-        else if (a == "--width") width = std::atoi(v.c_str());
-        else if (a == "--height") height = std::atoi(v.c_str());
-        else if (a == "--element") element = v;
-        else if (a == "--sample") st.sample_every = std::max(1L, std::atol(v.c_str()));
-        else if (a == "--churn") st.churn_every = std::atol(v.c_str());
-        else if (a == "--tolerance-mb") tolerance_mb = std::atof(v.c_str());
-        else if (a == "--csv") csv_path = v;
+        if (a == "--frames")
+            frames = std::atol(v.c_str());
+        else if (a == "--width")
+            width = std::atoi(v.c_str());
+        else if (a == "--height")
+            height = std::atoi(v.c_str());
+        else if (a == "--element")
+            element = v;
+        else if (a == "--sample")
+            st.sample_every = std::max(1L, std::atol(v.c_str()));
+        else if (a == "--churn")
+            st.churn_every = std::atol(v.c_str());
+        else if (a == "--tolerance-mb")
+            tolerance_mb = std::atof(v.c_str());
+        else if (a == "--csv")
+            csv_path = v;
         else {
             std::fprintf(stderr, "unknown option %s\n", a.c_str());
             return 2;
@@ -129,8 +139,8 @@ int main(int argc, char** argv) {
     const long rss_start = rss_kb();
     gst_element_set_state(pipeline, GST_STATE_PLAYING);
     GstBus* bus = gst_element_get_bus(pipeline);
-    GstMessage* msg = gst_bus_timed_pop_filtered(bus, GST_CLOCK_TIME_NONE,
-                                                 GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+    GstMessage* msg = gst_bus_timed_pop_filtered(
+        bus, GST_CLOCK_TIME_NONE, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
     int rc = 0;
     if (GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ERROR) {
         GError* e = nullptr;
@@ -146,7 +156,8 @@ int main(int argc, char** argv) {
     gst_object_unref(pipeline);
     if (st.csv) std::fclose(st.csv);
 
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - st.start).count();
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - st.start).count();
     const long warm_frames = std::max(2000L, frames / 10);
     long warm_rss = -1, peak = 0, last = 0;
     for (const Sample& s : st.samples) {
@@ -155,20 +166,25 @@ int main(int argc, char** argv) {
         last = s.rss;
     }
     const double growth_mb = warm_rss < 0 ? 0.0 : (peak - warm_rss) / 1024.0;
-    std::printf("%-34s %dx%d %ld frames in %.0f s (%.0f fps): RSS start %.1f MB, after warm-up (%ld frames) %.1f MB, "
-                "peak %.1f MB, end %.1f MB, growth after warm-up %.2f MB\n",
-                element.c_str(), width, height, st.frames.load(), secs, st.frames.load() / secs, rss_start / 1024.0,
-                warm_frames, warm_rss / 1024.0, peak / 1024.0, last / 1024.0, growth_mb);
+    std::printf(
+        "%-34s %dx%d %ld frames in %.0f s (%.0f fps): RSS start %.1f MB, after warm-up (%ld "
+        "frames) %.1f MB, "
+        "peak %.1f MB, end %.1f MB, growth after warm-up %.2f MB\n",
+        element.c_str(), width, height, st.frames.load(), secs, st.frames.load() / secs,
+        rss_start / 1024.0, warm_frames, warm_rss / 1024.0, peak / 1024.0, last / 1024.0,
+        growth_mb);
     if (st.frames.load() != frames) {
         std::printf("FAIL: %ld of %ld frames came out\n", st.frames.load(), frames);
         rc = 1;
     }
     if (warm_rss < 0) {
-        std::printf("FAIL: too few samples to judge the memory (use more --frames or a smaller --sample)\n");
+        std::printf(
+            "FAIL: too few samples to judge the memory (use more --frames or a smaller "
+            "--sample)\n");
         rc = 1;
     } else if (growth_mb > tolerance_mb) {
-        std::printf("FAIL: resident memory grew by %.2f MB after the warm-up (tolerance %.1f MB)\n", growth_mb,
-                    tolerance_mb);
+        std::printf("FAIL: resident memory grew by %.2f MB after the warm-up (tolerance %.1f MB)\n",
+                    growth_mb, tolerance_mb);
         rc = 1;
     }
     return rc;

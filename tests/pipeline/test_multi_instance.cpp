@@ -86,15 +86,16 @@ bool run_once(int iteration) {
         const std::string name = "s" + std::to_string(b);
         GstElement* sink = gst_bin_get_by_name(GST_BIN(pipeline), name.c_str());
         GstPad* pad = gst_element_get_static_pad(sink, "sink");
-        gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, hash_buffer, &branches[std::size_t(b)], nullptr);
+        gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, hash_buffer, &branches[std::size_t(b)],
+                          nullptr);
         gst_object_unref(pad);
         gst_object_unref(sink);
     }
 
     gst_element_set_state(pipeline, GST_STATE_PLAYING);
     GstBus* bus = gst_element_get_bus(pipeline);
-    GstMessage* msg = gst_bus_timed_pop_filtered(bus, 120 * GST_SECOND,
-                                                 GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+    GstMessage* msg = gst_bus_timed_pop_filtered(
+        bus, 120 * GST_SECOND, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
     const std::string where = "iteration " + std::to_string(iteration) + ": ";
     check(msg != nullptr, where + "neither EOS nor an error within 120 s");
     if (msg && GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ERROR) {

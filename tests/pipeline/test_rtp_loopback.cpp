@@ -17,8 +17,8 @@
 // missing.
 
 #include <gio/gio.h>
-#include <unistd.h>
 #include <gst/gst.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -34,7 +34,8 @@ constexpr int kSkip = 77;
 int failures = 0;
 
 void check(bool ok, const char* what, const std::string& detail = "") {
-    std::printf("%s: %s%s%s\n", ok ? "ok  " : "FAIL", what, detail.empty() ? "" : " -- ", detail.c_str());
+    std::printf("%s: %s%s%s\n", ok ? "ok  " : "FAIL", what, detail.empty() ? "" : " -- ",
+                detail.c_str());
     if (!ok) ++failures;
 }
 
@@ -90,8 +91,8 @@ void drain_bus(GstElement* pipeline, BusResult& r, GstClockTime timeout) {
                     gst_message_parse_error(m, &e, &dbg);
                 else
                     gst_message_parse_warning(m, &e, &dbg);
-                std::string text = std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(m))) + ": " + e->message +
-                                   " (" + (dbg ? dbg : "") + ")";
+                std::string text = std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(m))) + ": " +
+                                   e->message + " (" + (dbg ? dbg : "") + ")";
                 (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR ? r.errors : r.warnings).push_back(text);
                 g_error_free(e);
                 g_free(dbg);
@@ -136,7 +137,8 @@ bool strictly_increasing(const std::vector<GstClockTime>& v, std::string& where)
             return false;
         }
         if (i > 0 && v[i] <= v[i - 1]) {
-            where = "buffer " + std::to_string(i) + ": " + std::to_string(v[i]) + " after " + std::to_string(v[i - 1]);
+            where = "buffer " + std::to_string(i) + ": " + std::to_string(v[i]) + " after " +
+                    std::to_string(v[i - 1]);
             return false;
         }
     }
@@ -149,14 +151,16 @@ int main(int argc, char** argv) {
     double loss = 0.0;
     int frames = 120;
     for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--loss") && i + 1 < argc) loss = std::atof(argv[++i]);
-        else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::atoi(argv[++i]);
+        if (!std::strcmp(argv[i], "--loss") && i + 1 < argc)
+            loss = std::atof(argv[++i]);
+        else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+            frames = std::atoi(argv[++i]);
     }
     gst_init(&argc, &argv);
 
-    for (const char* name : {"videotestsrc", "x264enc", "rtph264pay", "udpsink", "udpsrc", "rtpjitterbuffer",
-                             "rtph264depay", "avdec_h264", "videoconvert", "mp4mux", "qtdemux", "identity",
-                             "disstab"}) {
+    for (const char* name : {"videotestsrc", "x264enc", "rtph264pay", "udpsink", "udpsrc",
+                             "rtpjitterbuffer", "rtph264depay", "avdec_h264", "videoconvert",
+                             "mp4mux", "qtdemux", "identity", "disstab"}) {
         GstElementFactory* f = gst_element_factory_find(name);
         if (!f) {
             std::printf("SKIP: no %s element (install the plugin to run this test)\n", name);
@@ -168,7 +172,8 @@ int main(int argc, char** argv) {
     // A socket on an ephemeral loopback port: no clash with anything else
     // running on the machine (other test runs in parallel included).
     GError* err = nullptr;
-    GSocket* socket = g_socket_new(G_SOCKET_FAMILY_IPV4, G_SOCKET_TYPE_DATAGRAM, G_SOCKET_PROTOCOL_UDP, &err);
+    GSocket* socket =
+        g_socket_new(G_SOCKET_FAMILY_IPV4, G_SOCKET_TYPE_DATAGRAM, G_SOCKET_PROTOCOL_UDP, &err);
     GInetAddress* lo = g_inet_address_new_loopback(G_SOCKET_FAMILY_IPV4);
     GSocketAddress* addr = g_inet_socket_address_new(lo, 0);
     if (!socket || !g_socket_bind(socket, addr, FALSE, &err)) {
@@ -181,13 +186,14 @@ int main(int argc, char** argv) {
     const guint16 port = g_inet_socket_address_get_port(G_INET_SOCKET_ADDRESS(bound));
     g_object_unref(bound);
 
-    gchar* file = g_build_filename(g_get_tmp_dir(), ("disstab-rtp-" + std::to_string(getpid()) + ".mp4").c_str(),
-                                   nullptr);
+    gchar* file = g_build_filename(
+        g_get_tmp_dir(), ("disstab-rtp-" + std::to_string(getpid()) + ".mp4").c_str(), nullptr);
     const std::string out_path = file;
     g_free(file);
 
     const std::string receiver_desc =
-        "udpsrc name=src caps=\"application/x-rtp,media=video,clock-rate=90000,encoding-name=H264,payload=96\" ! "
+        "udpsrc name=src "
+        "caps=\"application/x-rtp,media=video,clock-rate=90000,encoding-name=H264,payload=96\" ! "
         "rtpjitterbuffer latency=200 ! rtph264depay ! avdec_h264 max-errors=-1 ! videoconvert ! "
         "video/x-raw,format=I420 ! disstab name=stab post-messages=true ! x264enc tune=zerolatency "
         "speed-preset=ultrafast ! mp4mux ! filesink location=" +
@@ -205,8 +211,10 @@ int main(int argc, char** argv) {
     const std::string sender_desc =
         "videotestsrc is-live=true num-buffers=" + std::to_string(frames) +
         " pattern=smpte horizontal-speed=3 ! video/x-raw,width=320,height=240,framerate=30/1 ! "
-        "x264enc tune=zerolatency speed-preset=ultrafast key-int-max=30 ! rtph264pay pt=96 config-interval=1 "
-        "mtu=600 ! " + std::string(drop) + "udpsink host=127.0.0.1 port=" + std::to_string(port) +
+        "x264enc tune=zerolatency speed-preset=ultrafast key-int-max=30 ! rtph264pay pt=96 "
+        "config-interval=1 "
+        "mtu=600 ! " +
+        std::string(drop) + "udpsink host=127.0.0.1 port=" + std::to_string(port) +
         " sync=false async=false";
     GstElement* sender = launch(sender_desc);
 
@@ -218,12 +226,14 @@ int main(int argc, char** argv) {
     }
     // The sender is live: `frames` at 30 fps, then EOS (which does not
     // cross UDP). Meanwhile the receiver's bus is watched for errors.
-    const gint64 deadline = g_get_monotonic_time() + gint64(frames / 30.0 * 1e6) + 20 * G_USEC_PER_SEC;
+    const gint64 deadline =
+        g_get_monotonic_time() + gint64(frames / 30.0 * 1e6) + 20 * G_USEC_PER_SEC;
     while (!tx.eos && tx.errors.empty() && rx.errors.empty() && g_get_monotonic_time() < deadline) {
         drain_bus(sender, tx, 100 * GST_MSECOND);
         drain_bus(receiver, rx, 100 * GST_MSECOND);
     }
-    check(tx.eos && tx.errors.empty(), "sender ran to its end", tx.errors.empty() ? "" : tx.errors[0]);
+    check(tx.eos && tx.errors.empty(), "sender ran to its end",
+          tx.errors.empty() ? "" : tx.errors[0]);
     // Let the jitterbuffer (200 ms) and the decoder deliver what is in
     // flight, until nothing new arrives for 1 s.
     size_t seen = 0;
@@ -251,7 +261,8 @@ int main(int argc, char** argv) {
         check(n_in >= size_t(frames * 0.95), "no loss: (almost) every frame sent arrived",
               std::to_string(n_in) + " of " + std::to_string(frames));
     else
-        check(n_in >= size_t(frames / 2), "with loss: most frames still arrive", std::to_string(n_in));
+        check(n_in >= size_t(frames / 2), "with loss: most frames still arrive",
+              std::to_string(n_in));
     check(n_out == n_in, "disstab output every frame it received",
           std::to_string(n_out) + " out, " + std::to_string(n_in) + " in");
     std::string where;
@@ -273,19 +284,22 @@ int main(int argc, char** argv) {
         restarts += !rx.motions[i].analysed && i > 0;
         if (rx.motions[i].analysed == hole) {
             if (!mismatches)
-                first_mismatch = "frame " + std::to_string(i) + " (PTS step " +
-                                 std::to_string(i ? (gint64(in.pts[i]) - gint64(in.pts[i - 1])) / 1000000 : 0) +
-                                 " ms, discont " + std::to_string(in.discont[i]) + ") analysed " +
-                                 std::to_string(rx.motions[i].analysed);
+                first_mismatch =
+                    "frame " + std::to_string(i) + " (PTS step " +
+                    std::to_string(i ? (gint64(in.pts[i]) - gint64(in.pts[i - 1])) / 1000000 : 0) +
+                    " ms, discont " + std::to_string(in.discont[i]) + ") analysed " +
+                    std::to_string(rx.motions[i].analysed);
             ++mismatches;
         }
     }
     std::printf("holes in the received stream: %zu; path restarts: %zu\n", holes, restarts);
     check(mismatches == 0, "the path restarts after every hole and nowhere else", first_mismatch);
-    if (loss > 0) check(holes > 0, "the injected loss made holes (else this variant tests nothing)");
+    if (loss > 0)
+        check(holes > 0, "the injected loss made holes (else this variant tests nothing)");
 
     // 3. The file plays: every frame disstab output decodes, in order.
-    GstElement* player = launch("filesrc location=" + out_path + " ! qtdemux ! avdec_h264 name=dec ! fakesink");
+    GstElement* player =
+        launch("filesrc location=" + out_path + " ! qtdemux ! avdec_h264 name=dec ! fakesink");
     PadLog played;
     probe(player, "dec", "src", &played);
     BusResult pr;
@@ -293,7 +307,8 @@ int main(int argc, char** argv) {
     drain_bus(player, pr, 30 * GST_SECOND);
     gst_element_set_state(player, GST_STATE_NULL);
     gst_object_unref(player);
-    check(pr.eos && pr.errors.empty(), "the file plays to its end", pr.errors.empty() ? "" : pr.errors[0]);
+    check(pr.eos && pr.errors.empty(), "the file plays to its end",
+          pr.errors.empty() ? "" : pr.errors[0]);
     check(played.pts.size() == n_out, "the file has every frame disstab output",
           std::to_string(played.pts.size()) + " decoded");
     check(strictly_increasing(played.pts, where), "the file's timestamps increase", where);

@@ -24,39 +24,39 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-typedef void (*mutex_fn) (GMutex *);
-typedef gboolean (*mutex_try_fn) (GMutex *);
-typedef void (*cond_wait_fn) (GCond *, GMutex *);
-typedef gboolean (*cond_wait_until_fn) (GCond *, GMutex *, gint64);
+typedef void (*mutex_fn)(GMutex*);
+typedef gboolean (*mutex_try_fn)(GMutex*);
+typedef void (*cond_wait_fn)(GCond*, GMutex*);
+typedef gboolean (*cond_wait_until_fn)(GCond*, GMutex*, gint64);
 
 /* The GLib function after this library, looked up at first use: GLib and
  * GObject lock mutexes in their own constructors, before a constructor of
  * this library could run. Atomic, because the first calls may come from
  * several threads at once. */
-static void *
-real (void **slot, const char *name)
-{
-  void *fn = __atomic_load_n (slot, __ATOMIC_ACQUIRE);
-  if (fn)
-    return fn;
-  fn = dlsym (RTLD_NEXT, name);
-  if (!fn) {
-    /* A host that opens GLib with RTLD_LOCAL (python3's gi module) keeps it
+static void* real(void** slot, const char* name) {
+    void* fn = __atomic_load_n(slot, __ATOMIC_ACQUIRE);
+    if (fn) return fn;
+    fn = dlsym(RTLD_NEXT, name);
+    if (!fn) {
+        /* A host that opens GLib with RTLD_LOCAL (python3's gi module) keeps it
      * out of the global scope RTLD_NEXT searches; it is loaded, though, or
      * nothing could have called this. */
-    void *glib = dlopen ("libglib-2.0.so.0", RTLD_NOW | RTLD_NOLOAD);
-    if (glib)
-      fn = dlsym (glib, name);
-  }
-  if (!fn) {
-    fprintf (stderr, "glib_mutex_annotations: %s not found after this library\n", name);
-    abort ();
-  }
-  __atomic_store_n (slot, fn, __ATOMIC_RELEASE);
-  return fn;
+        void* glib = dlopen("libglib-2.0.so.0", RTLD_NOW | RTLD_NOLOAD);
+        if (glib) fn = dlsym(glib, name);
+    }
+    if (!fn) {
+        fprintf(stderr, "glib_mutex_annotations: %s not found after this library\n", name);
+        abort();
+    }
+    __atomic_store_n(slot, fn, __ATOMIC_RELEASE);
+    return fn;
 }
 
-#define REAL(type, name) ({ static void *slot; (type) real (&slot, #name); })
+#define REAL(type, name)           \
+    ({                             \
+        static void* slot;         \
+        (type) real(&slot, #name); \
+    })
 
 /* No __tsan_mutex_create/destroy in g_mutex_init/clear: TSan creates a
  * mutex's state at its first lock (a GMutex may be zero-filled instead of
@@ -66,50 +66,39 @@ real (void **slot, const char *name)
  * counts, so they would be reported against every lock from another
  * thread. */
 
-void
-g_mutex_lock (GMutex * mutex)
-{
-  __tsan_mutex_pre_lock (mutex, 0);
-  REAL (mutex_fn, g_mutex_lock) (mutex);
-  __tsan_mutex_post_lock (mutex, 0, 0);
+void g_mutex_lock(GMutex* mutex) {
+    __tsan_mutex_pre_lock(mutex, 0);
+    REAL(mutex_fn, g_mutex_lock)(mutex);
+    __tsan_mutex_post_lock(mutex, 0, 0);
 }
 
-gboolean
-g_mutex_trylock (GMutex * mutex)
-{
-  __tsan_mutex_pre_lock (mutex, __tsan_mutex_try_lock);
-  gboolean locked = REAL (mutex_try_fn, g_mutex_trylock) (mutex);
-  __tsan_mutex_post_lock (mutex,
-      locked ? __tsan_mutex_try_lock : __tsan_mutex_try_lock_failed, 0);
-  return locked;
+gboolean g_mutex_trylock(GMutex* mutex) {
+    __tsan_mutex_pre_lock(mutex, __tsan_mutex_try_lock);
+    gboolean locked = REAL(mutex_try_fn, g_mutex_trylock)(mutex);
+    __tsan_mutex_post_lock(mutex, locked ? __tsan_mutex_try_lock : __tsan_mutex_try_lock_failed, 0);
+    return locked;
 }
 
-void
-g_mutex_unlock (GMutex * mutex)
-{
-  __tsan_mutex_pre_unlock (mutex, 0);
-  REAL (mutex_fn, g_mutex_unlock) (mutex);
-  __tsan_mutex_post_unlock (mutex, 0);
+void g_mutex_unlock(GMutex* mutex) {
+    __tsan_mutex_pre_unlock(mutex, 0);
+    REAL(mutex_fn, g_mutex_unlock)(mutex);
+    __tsan_mutex_post_unlock(mutex, 0);
 }
 
 /* g_cond_wait releases the mutex, sleeps, and takes it again. */
-void
-g_cond_wait (GCond * cond, GMutex * mutex)
-{
-  __tsan_mutex_pre_unlock (mutex, 0);
-  __tsan_mutex_post_unlock (mutex, 0);
-  REAL (cond_wait_fn, g_cond_wait) (cond, mutex);
-  __tsan_mutex_pre_lock (mutex, 0);
-  __tsan_mutex_post_lock (mutex, 0, 0);
+void g_cond_wait(GCond* cond, GMutex* mutex) {
+    __tsan_mutex_pre_unlock(mutex, 0);
+    __tsan_mutex_post_unlock(mutex, 0);
+    REAL(cond_wait_fn, g_cond_wait)(cond, mutex);
+    __tsan_mutex_pre_lock(mutex, 0);
+    __tsan_mutex_post_lock(mutex, 0, 0);
 }
 
-gboolean
-g_cond_wait_until (GCond * cond, GMutex * mutex, gint64 end_time)
-{
-  __tsan_mutex_pre_unlock (mutex, 0);
-  __tsan_mutex_post_unlock (mutex, 0);
-  gboolean signalled = REAL (cond_wait_until_fn, g_cond_wait_until) (cond, mutex, end_time);
-  __tsan_mutex_pre_lock (mutex, 0);
-  __tsan_mutex_post_lock (mutex, 0, 0);
-  return signalled;
+gboolean g_cond_wait_until(GCond* cond, GMutex* mutex, gint64 end_time) {
+    __tsan_mutex_pre_unlock(mutex, 0);
+    __tsan_mutex_post_unlock(mutex, 0);
+    gboolean signalled = REAL(cond_wait_until_fn, g_cond_wait_until)(cond, mutex, end_time);
+    __tsan_mutex_pre_lock(mutex, 0);
+    __tsan_mutex_post_lock(mutex, 0, 0);
+    return signalled;
 }

@@ -141,7 +141,10 @@ int main(int argc, char** argv) {
     if (!std::strcmp(mode, "stripes-handoff")) return stripes(false, false);
     if (!std::strcmp(mode, "stripes-race")) return stripes(true, false);
     if (!std::strcmp(mode, "raw-stripes-handoff")) return stripes(false, true);
-    std::fprintf(stderr, "usage: %s gmutex-guarded|grecmutex-guarded|gcond-handoff|unguarded|stripes-handoff|stripes-race|raw-stripes-handoff\n",
+    std::fprintf(stderr,
+                 "usage: %s "
+                 "gmutex-guarded|grecmutex-guarded|gcond-handoff|unguarded|stripes-handoff|stripes-"
+                 "race|raw-stripes-handoff\n",
                  argv[0]);
     return 2;
 }

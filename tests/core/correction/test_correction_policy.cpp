@@ -7,8 +7,8 @@
 
 #include <cmath>
 
-#include "warp/correction_limits.hpp"
 #include "disstab/correction_policy.hpp"
+#include "warp/correction_limits.hpp"
 
 namespace disstab {
 namespace {

@@ -40,7 +40,9 @@ inline std::vector<Case> rotation_cases() {
 }
 
 /// A rotation with a translation the other way (not in every method's list).
-inline Case opposite_rotation_case() { return Case{{-5.5, 2.5, rad_from_deg(1.0)}, false}; }
+inline Case opposite_rotation_case() {
+    return Case{{-5.5, 2.5, rad_from_deg(1.0)}, false};
+}
 
 /// The camera moving while the object of scene_with(true) moves against it.
 inline std::vector<Case> moving_object_cases() {

@@ -33,10 +33,11 @@ TEST(Anisotropy, RobustRefinementImprovesOnTheDeckRule) {
     const double deck_px = std::hypot(deck.dx_px - truth.dx_px, deck.dy_px - truth.dy_px);
     const double refined_px =
         std::hypot(e.motion.dx_px - truth.dx_px, e.motion.dy_px - truth.dy_px);
-    std::printf("[ errors   ] analysis px: deck rule %.3f px %.4f deg (pivot %d), "
-                "refined %.3f px %.4f deg\n",
-                deck_px, deg_from_rad(std::abs(deck.angle_rad - truth.angle_rad)), est.last_pivot(),
-                refined_px, deg_from_rad(std::abs(e.motion.angle_rad - truth.angle_rad)));
+    std::printf(
+        "[ errors   ] analysis px: deck rule %.3f px %.4f deg (pivot %d), "
+        "refined %.3f px %.4f deg\n",
+        deck_px, deg_from_rad(std::abs(deck.angle_rad - truth.angle_rad)), est.last_pivot(),
+        refined_px, deg_from_rad(std::abs(e.motion.angle_rad - truth.angle_rad)));
     EXPECT_NEAR(deg_from_rad(deck.angle_rad), deg_from_rad(truth.angle_rad), 0.1);
     EXPECT_GE(est.last_pivot(), 0);
     EXPECT_LT(refined_px, 0.05);
@@ -136,4 +137,3 @@ TEST(Anisotropy, SearchWindowIsTheDecks41x41) {
     const MotionEstimate far = est.estimate(a, scene.render({26.0, 0.0, 0.0}, 1));
     EXPECT_TRUE(!far.ok || std::abs(far.motion.dx_px - 26.0) > 1.0);
 }
-

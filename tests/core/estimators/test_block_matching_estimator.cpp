@@ -16,7 +16,9 @@ using namespace disstab::test;
 
 namespace {
 
-StabilizerConfig block_config() { return estimation_only(MethodKind::Block); }
+StabilizerConfig block_config() {
+    return estimation_only(MethodKind::Block);
+}
 
 }  // namespace
 
@@ -101,4 +103,3 @@ TEST(BlockMatching, BlockCountIsBounded) {
         EXPECT_GE(e.support, options.max_blocks / 2) << size;
     }
 }
-

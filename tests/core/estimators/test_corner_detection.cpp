@@ -14,8 +14,8 @@ using namespace disstab;
 // lies inside the image, whatever the window.
 TEST(CornerDetection, StructureTensorOfConstantGradients) {
     const cv::Mat gx(40, 50, CV_32F, cv::Scalar(3.0f)), gy(40, 50, CV_32F, cv::Scalar(-2.0f));
-    for (const TensorWindow window :
-         {TensorWindow{TensorWindow::Kind::Gaussian, 1.5}, TensorWindow{TensorWindow::Kind::Box, 7}}) {
+    for (const TensorWindow window : {TensorWindow{TensorWindow::Kind::Gaussian, 1.5},
+                                      TensorWindow{TensorWindow::Kind::Box, 7}}) {
         StructureTensor t;
         structure_tensor(gx, gy, window, t);
         ASSERT_EQ(t.jxx.size(), gx.size());
@@ -30,11 +30,11 @@ TEST(CornerDetection, StructureTensorOfConstantGradients) {
 TEST(CornerDetection, LocalMaximaStrongestFirstTiesInRasterOrder) {
     cv::Mat response(60, 80, CV_32F, cv::Scalar(0.0f));
     response.at<float>(30, 40) = 9;
-    response.at<float>(31, 41) = 5;   // next to a stronger one: not a maximum
+    response.at<float>(31, 41) = 5;  // next to a stronger one: not a maximum
     response.at<float>(10, 60) = 7;
-    response.at<float>(10, 20) = 7;   // ties the one above, earlier in its row
-    response.at<float>(50, 10) = 2;   // below the floor
-    response.at<float>(1, 1) = 20;    // within the border
+    response.at<float>(10, 20) = 7;  // ties the one above, earlier in its row
+    response.at<float>(50, 10) = 2;  // below the floor
+    response.at<float>(1, 1) = 20;   // within the border
     cv::Mat dilated;
     std::vector<CornerCandidate> found;
     local_maxima(response, 3, 3.0f, dilated, found);
@@ -48,8 +48,8 @@ TEST(CornerDetection, LocalMaximaStrongestFirstTiesInRasterOrder) {
 // Greedy thinning keeps the order, drops what is too close to a kept
 // corner (even in a neighbouring grid cell), and stops at max_corners.
 TEST(CornerDetection, ThinningKeepsTheStrongestApart) {
-    const std::vector<CornerCandidate> candidates = {
-        {9, {50, 50}}, {8, {55, 52}}, {7, {59, 50}}, {6, {61, 50}}, {5, {10, 10}}, {4, {90, 90}}};
+    const std::vector<CornerCandidate> candidates = {{9, {50, 50}}, {8, {55, 52}}, {7, {59, 50}},
+                                                     {6, {61, 50}}, {5, {10, 10}}, {4, {90, 90}}};
     std::vector<cv::Point> kept;
     thin_by_distance(candidates, {100, 100}, 10, 10, kept);
     // (55, 52) is 5.4 px from (50, 50); (59, 50) is 9 px away; (61, 50) 11 px.

@@ -34,9 +34,9 @@ struct PairCase {
 
 void PrintTo(const PairCase& c, std::ostream* os) {
     *os << "motion {" << c.motion.motion.dx_px << ", " << c.motion.motion.dy_px << " px, "
-        << deg_from_rad(c.motion.motion.angle_rad) << " deg}" << (c.motion.with_object ? " + object" : "")
-        << ", within " << c.tolerance_px << " px, " << c.tolerance_deg << " deg, confidence > "
-        << c.min_confidence;
+        << deg_from_rad(c.motion.motion.angle_rad) << " deg}"
+        << (c.motion.with_object ? " + object" : "") << ", within " << c.tolerance_px << " px, "
+        << c.tolerance_deg << " deg, confidence > " << c.min_confidence;
 }
 
 // `cases` of one method, each with the tolerances `rule` gives it.
@@ -62,7 +62,9 @@ StabilizerConfig kmeans_with(DenseFlowKind flow) {
 
 std::vector<PairCase> kmeans_pairs(DenseFlowKind flow) {
     return pair_cases(kmeans_with(flow),
-                      concat({translation_cases(), rotation_cases(), {opposite_rotation_case()},
+                      concat({translation_cases(),
+                              rotation_cases(),
+                              {opposite_rotation_case()},
                               moving_object_cases()}),
                       [](const Case& tc, PairCase& c) {
                           c.tolerance_px = 0.1;
@@ -73,9 +75,12 @@ std::vector<PairCase> kmeans_pairs(DenseFlowKind flow) {
 
 std::vector<PairCase> block_pairs() {
     return pair_cases(estimation_only(MethodKind::Block),
-                      concat({translation_cases(), rotation_cases(), {opposite_rotation_case()},
+                      concat({translation_cases(),
+                              rotation_cases(),
+                              {opposite_rotation_case()},
                               // 28 px at full resolution: 14 of the 15 px search range.
-                              {Case{{28.0, -10.0, 0.0}, false}}, moving_object_cases()}),
+                              {Case{{28.0, -10.0, 0.0}, false}},
+                              moving_object_cases()}),
                       [](const Case& tc, PairCase& c) {
                           c.tolerance_px = tc.with_object ? 0.2 : 0.15;
                           c.tolerance_deg = 0.1;
@@ -85,16 +90,20 @@ std::vector<PairCase> block_pairs() {
 
 std::vector<PairCase> phase_pairs() {
     return pair_cases(estimation_only(MethodKind::Phase),
-                      concat({translation_cases(), rotation_cases(), {opposite_rotation_case()},
+                      concat({translation_cases(),
+                              rotation_cases(),
+                              {opposite_rotation_case()},
                               // A quarter of a tile: the re-centred second pass keeps it precise.
-                              {Case{{40.0, -6.0, 0.0}, false}}, moving_object_cases()}),
+                              {Case{{40.0, -6.0, 0.0}, false}},
+                              moving_object_cases()}),
                       [](const Case& tc, PairCase& c) {
                           c.tolerance_px = tc.with_object ? 0.3 : 0.15;
                           // 0.1 deg, 0.15 where the rotation comes with a
                           // translation or the moving object is in view.
                           const bool translated = tc.motion.dx_px != 0.0 || tc.motion.dy_px != 0.0;
                           c.tolerance_deg =
-                              tc.with_object || (tc.motion.angle_rad != 0.0 && translated) ? 0.15 : 0.1;
+                              tc.with_object || (tc.motion.angle_rad != 0.0 && translated) ? 0.15
+                                                                                           : 0.1;
                           c.min_confidence = tc.with_object ? 0.5 : 0.8;
                       });
 }
@@ -147,7 +156,8 @@ INSTANTIATE_TEST_SUITE_P(KMeansDisFine, EstimatorRecoversMotion,
 INSTANTIATE_TEST_SUITE_P(Block, EstimatorRecoversMotion, ::testing::ValuesIn(block_pairs()));
 INSTANTIATE_TEST_SUITE_P(Phase, EstimatorRecoversMotion, ::testing::ValuesIn(phase_pairs()));
 INSTANTIATE_TEST_SUITE_P(Harris, EstimatorRecoversMotion, ::testing::ValuesIn(harris_pairs()));
-INSTANTIATE_TEST_SUITE_P(Anisotropy, EstimatorRecoversMotion, ::testing::ValuesIn(anisotropy_pairs()));
+INSTANTIATE_TEST_SUITE_P(Anisotropy, EstimatorRecoversMotion,
+                         ::testing::ValuesIn(anisotropy_pairs()));
 
 // ---------------------------------------------------------------------------
 // Shaky sequences: every frame pair of a 16-frame sequence with moving
@@ -199,8 +209,9 @@ INSTANTIATE_TEST_SUITE_P(Phase, EstimatorFollowsShakySequence,
                          ::testing::Values(two_objects_case(estimation_only(MethodKind::Phase))));
 INSTANTIATE_TEST_SUITE_P(Harris, EstimatorFollowsShakySequence,
                          ::testing::Values(two_objects_case(estimation_only(MethodKind::Harris))));
-INSTANTIATE_TEST_SUITE_P(Anisotropy, EstimatorFollowsShakySequence,
-                         ::testing::Values(two_objects_case(estimation_only(MethodKind::Anisotropy))));
+INSTANTIATE_TEST_SUITE_P(
+    Anisotropy, EstimatorFollowsShakySequence,
+    ::testing::Values(two_objects_case(estimation_only(MethodKind::Anisotropy))));
 
 // ---------------------------------------------------------------------------
 // What every method must do alike, each with its own tolerances.
@@ -218,15 +229,22 @@ struct ContractCase {
     double noise_max_confidence = 0;
 };
 
-void PrintTo(const ContractCase& c, std::ostream* os) { *os << "method " << int(c.method); }
+void PrintTo(const ContractCase& c, std::ostream* os) {
+    *os << "method " << int(c.method);
+}
 
 std::unique_ptr<MotionEstimator> make(MethodKind method) {
     switch (method) {
-    case MethodKind::KMeans: return std::make_unique<KMeansFlowEstimator>(KMeansFlowOptions{});
-    case MethodKind::Block: return std::make_unique<BlockMatchingEstimator>(BlockMatchingOptions{});
-    case MethodKind::Phase: return std::make_unique<PhaseCorrelationEstimator>(PhaseCorrelationOptions{});
-    case MethodKind::Harris: return std::make_unique<HarrisEstimator>(HarrisOptions{});
-    case MethodKind::Anisotropy: return std::make_unique<AnisotropyEstimator>(AnisotropyOptions{});
+        case MethodKind::KMeans:
+            return std::make_unique<KMeansFlowEstimator>(KMeansFlowOptions{});
+        case MethodKind::Block:
+            return std::make_unique<BlockMatchingEstimator>(BlockMatchingOptions{});
+        case MethodKind::Phase:
+            return std::make_unique<PhaseCorrelationEstimator>(PhaseCorrelationOptions{});
+        case MethodKind::Harris:
+            return std::make_unique<HarrisEstimator>(HarrisOptions{});
+        case MethodKind::Anisotropy:
+            return std::make_unique<AnisotropyEstimator>(AnisotropyOptions{});
     }
     return nullptr;
 }
@@ -305,8 +323,8 @@ INSTANTIATE_TEST_SUITE_P(Block, EstimatorContract,
 INSTANTIATE_TEST_SUITE_P(Phase, EstimatorContract,
                          ::testing::Values(ContractCase{MethodKind::Phase, 1e-3, 1e-5, 0.9, 0.3}));
 INSTANTIATE_TEST_SUITE_P(Harris, EstimatorContract,
-                         ::testing::Values(ContractCase{MethodKind::Harris, 0.01, rad_from_deg(0.005),
-                                                        0.9, 0.5}));
+                         ::testing::Values(ContractCase{MethodKind::Harris, 0.01,
+                                                        rad_from_deg(0.005), 0.9, 0.5}));
 INSTANTIATE_TEST_SUITE_P(Anisotropy, EstimatorContract,
                          ::testing::Values(ContractCase{MethodKind::Anisotropy, 0.01,
                                                         rad_from_deg(0.005), 0.9, 0.5}));

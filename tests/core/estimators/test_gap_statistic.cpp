@@ -6,7 +6,8 @@ using namespace disstab;
 
 namespace {
 
-cv::Mat blobs(const std::vector<cv::Point2f>& centres, int per_blob, float sigma, std::uint64_t seed) {
+cv::Mat blobs(const std::vector<cv::Point2f>& centres, int per_blob, float sigma,
+              std::uint64_t seed) {
     cv::RNG rng(seed);
     cv::Mat data(int(centres.size()) * per_blob, 2, CV_32F);
     for (std::size_t c = 0; c < centres.size(); ++c)
@@ -31,14 +32,17 @@ TEST_P(GapStatisticPicksK, OnSyntheticClusters) {
         options.seed = seed;
         EXPECT_EQ(choose_cluster_count(blobs({{0, 0}}, 150, 0.3f, seed), options).clusters, 1)
             << "seed " << seed;
-        EXPECT_EQ(choose_cluster_count(blobs({{0, 0}, {4, 0}}, 100, 0.3f, seed), options).clusters, 2)
+        EXPECT_EQ(choose_cluster_count(blobs({{0, 0}, {4, 0}}, 100, 0.3f, seed), options).clusters,
+                  2)
+            << "seed " << seed;
+        EXPECT_EQ(choose_cluster_count(blobs({{0, 0}, {4, 1}, {-1, 5}}, 80, 0.3f, seed), options)
+                      .clusters,
+                  3)
             << "seed " << seed;
         EXPECT_EQ(
-            choose_cluster_count(blobs({{0, 0}, {4, 1}, {-1, 5}}, 80, 0.3f, seed), options).clusters, 3)
-            << "seed " << seed;
-        EXPECT_EQ(choose_cluster_count(blobs({{0, 0}, {5, 0}, {0, 5}, {5, 5}}, 60, 0.4f, seed), options)
-                      .clusters,
-                  4)
+            choose_cluster_count(blobs({{0, 0}, {5, 0}, {0, 5}, {5, 5}}, 60, 0.4f, seed), options)
+                .clusters,
+            4)
             << "seed " << seed;
     }
 }

@@ -152,4 +152,3 @@ TEST(Harris, CoarseLevelCarriesLargeMotion) {
     const MotionEstimate l = lost.estimate(scene.render(pose0, 0), scene.render(pose1, 1));
     EXPECT_TRUE(!l.ok || std::abs(l.motion.dx_px - truth.dx_px) > 1.0);
 }
-

@@ -47,15 +47,17 @@ TEST(KMeans2D, SameAsOpenCvBitForBit) {
 
         cv::theRNG().state = seed;
         cv::Mat want_labels, centres;
-        const double want = cv::kmeans(data, k, want_labels,
-                                       cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 20, 1e-3),
-                                       attempts, cv::KMEANS_PP_CENTERS, centres);
+        const double want =
+            cv::kmeans(data, k, want_labels,
+                       cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 20, 1e-3),
+                       attempts, cv::KMEANS_PP_CENTERS, centres);
         const std::uint64_t want_state = cv::theRNG().state;
 
         cv::theRNG().state = seed;
         cv::Mat got_labels;
         const double got = kmeans_2d(data, k, attempts, 20, 1e-3, got_labels);
-        ASSERT_EQ(got, want) << "trial " << trial << " n " << n << " k " << k << " attempts " << attempts;
+        ASSERT_EQ(got, want) << "trial " << trial << " n " << n << " k " << k << " attempts "
+                             << attempts;
         ASSERT_EQ(cv::theRNG().state, want_state);
         ASSERT_EQ(got_labels.size(), want_labels.size());
         ASSERT_EQ(cv::countNonZero(got_labels != want_labels), 0) << "n " << n << " k " << k;

@@ -20,7 +20,8 @@ using namespace disstab::test;
 // the aligned frames are compared, nothing there is trusted.
 TEST(KMeansFlow, UnrelatedNoiseFramesAreNotTrusted) {
     const double trusted = StabilizerConfig{}.min_confidence;
-    for (const DenseFlowKind flow : {DenseFlowKind::Farneback, DenseFlowKind::DIS, DenseFlowKind::DISFine}) {
+    for (const DenseFlowKind flow :
+         {DenseFlowKind::Farneback, DenseFlowKind::DIS, DenseFlowKind::DISFine}) {
         KMeansFlowOptions o;
         o.flow = flow;
         KMeansFlowEstimator est(o);
@@ -53,7 +54,8 @@ namespace {
 
 // RMS translation error over a shaky sequence with objects, for one
 // aggregation rule.
-double sequence_error(FlowAggregation aggregation, const std::vector<synth::MovingObject>& objects) {
+double sequence_error(FlowAggregation aggregation,
+                      const std::vector<synth::MovingObject>& objects) {
     StabilizerConfig config = estimation_only(MethodKind::KMeans);
     config.kmeans.aggregation = aggregation;
     return shaky_sequence_error(config, objects, false).rms_px;
@@ -84,7 +86,8 @@ double large_object_error(DenseFlowKind flow) {
     StabilizerConfig config = estimation_only(MethodKind::KMeans);
     config.kmeans.flow = flow;
     // 35% of the 480x360 frame, 3 px/frame against the camera's shake.
-    return shaky_sequence_error(config, {{cv::Rect2d(110, 75, 270, 225), cv::Point2d(3, -1), 8}}, false)
+    return shaky_sequence_error(config, {{cv::Rect2d(110, 75, 270, 225), cv::Point2d(3, -1), 8}},
+                                false)
         .rms_px;
 }
 
@@ -98,7 +101,8 @@ TEST(KMeansFlow, DisFineAsAccurateAsFarnebackWithALargeObject) {
     const double farneback = large_object_error(DenseFlowKind::Farneback);
     const double dis_fine = large_object_error(DenseFlowKind::DISFine);
     const double dis = large_object_error(DenseFlowKind::DIS);
-    std::printf("35%% object, RMS px: farneback %.3f, dis-fine %.3f, dis %.3f\n", farneback, dis_fine, dis);
+    std::printf("35%% object, RMS px: farneback %.3f, dis-fine %.3f, dis %.3f\n", farneback,
+                dis_fine, dis);
     EXPECT_LE(dis_fine, farneback + 0.05);
     EXPECT_LT(dis_fine, dis);
 }

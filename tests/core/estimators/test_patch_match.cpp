@@ -95,7 +95,8 @@ TEST(PatchMatch, FloatCostsAreTheReferenceBitForBit) {
     for (int side : {3, 5, 9, 11, 15, 17, 25}) {
         SCOPED_TRACE(side);
         const int half = side / 2;
-        const cv::Mat templ = image(cv::Rect(centre.x - half + 2, centre.y - half - 1, side, side)).clone();
+        const cv::Mat templ =
+            image(cv::Rect(centre.x - half + 2, centre.y - half - 1, side, side)).clone();
         cv::Mat ssd;
         const PatchMatch m = match_patch(image, templ, centre, radius, ssd);
         ASSERT_EQ(ssd.rows, 2 * radius + 1);
@@ -115,7 +116,8 @@ TEST(PatchMatch, ByteCostsAreTheExactSsd) {
     for (int side : {5, 8, 11, 16}) {
         SCOPED_TRACE(side);
         const int half = side / 2;
-        const cv::Mat templ = image(cv::Rect(centre.x - half - 3, centre.y - half + 2, side, side)).clone();
+        const cv::Mat templ =
+            image(cv::Rect(centre.x - half - 3, centre.y - half + 2, side, side)).clone();
         cv::Mat ssd;
         match_patch(image, templ, centre, radius, ssd);
         EXPECT_EQ(mismatches(ssd, image, templ, centre, radius, reference_cost_u8), 0);
@@ -135,19 +137,25 @@ TEST(PatchMatch, BestOnlyEqualsTheFullMap) {
     rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
     cv::Mat periodic(150, 200, CV_8UC1);
     for (int y = 0; y < periodic.rows; ++y)
-        for (int x = 0; x < periodic.cols; ++x) periodic.at<uchar>(y, x) = uchar(((x % 4) + 3 * (y % 3)) * 20);
-    const std::vector<std::pair<cv::Mat, cv::Mat>> pairs = {{a, b}, {noise, a}, {periodic, periodic}};
+        for (int x = 0; x < periodic.cols; ++x)
+            periodic.at<uchar>(y, x) = uchar(((x % 4) + 3 * (y % 3)) * 20);
+    const std::vector<std::pair<cv::Mat, cv::Mat>> pairs = {
+        {a, b}, {noise, a}, {periodic, periodic}};
     int compared = 0;
     for (const auto& [prev, curr] : pairs)
         for (bool as_float : {false, true}) {
-            const cv::Mat p = as_float ? normalised(prev) : prev, c = as_float ? normalised(curr) : curr;
+            const cv::Mat p = as_float ? normalised(prev) : prev,
+                          c = as_float ? normalised(curr) : curr;
             for (int side : {11, 15}) {
                 const int half = side / 2;
-                for (const cv::Point corner : {cv::Point(40, 40), cv::Point(100, 75), cv::Point(150, 100)}) {
+                for (const cv::Point corner :
+                     {cv::Point(40, 40), cv::Point(100, 75), cv::Point(150, 100)}) {
                     const cv::Mat templ = p(cv::Rect(corner.x - half, corner.y - half, side, side));
-                    for (const cv::Point guess : {corner, corner + cv::Point(7, -5), cv::Point(0, 0)}) {
-                        SCOPED_TRACE(testing::Message() << "float " << as_float << " side " << side
-                                                        << " corner " << corner << " guess " << guess);
+                    for (const cv::Point guess :
+                         {corner, corner + cv::Point(7, -5), cv::Point(0, 0)}) {
+                        SCOPED_TRACE(testing::Message()
+                                     << "float " << as_float << " side " << side << " corner "
+                                     << corner << " guess " << guess);
                         cv::Mat ssd;
                         const PatchMatch full = match_patch(c, templ, corner, 20, ssd);
                         expect_same_match(match_patch_best(c, templ, corner, 20, guess), full);
@@ -171,7 +179,8 @@ TEST(PatchMatch, FindsKnownShifts) {
     cv::Mat plane;
     cv::GaussianBlur(synth::textured_image({240, 180}, 6), plane, cv::Size(0, 0), 1.0);
     const cv::Point corner(120, 90);
-    for (const cv::Point2d shift : {cv::Point2d(3, -2), cv::Point2d(-5.4, 1.25), cv::Point2d(0.3, 6.7)})
+    for (const cv::Point2d shift :
+         {cv::Point2d(3, -2), cv::Point2d(-5.4, 1.25), cv::Point2d(0.3, 6.7)})
         for (bool as_float : {false, true}) {
             SCOPED_TRACE(testing::Message() << shift << " float " << as_float);
             const cv::Mat prev = as_float ? normalised(plane) : plane;
@@ -182,7 +191,8 @@ TEST(PatchMatch, FindsKnownShifts) {
             for (const PatchMatch& m : {match_patch(curr, templ, corner, 10, ssd),
                                         match_patch_best(curr, templ, corner, 10, corner)}) {
                 ASSERT_TRUE(m.ok);
-                EXPECT_EQ(m.at, cv::Point(10 + int(std::lround(shift.x)), 10 + int(std::lround(shift.y))));
+                EXPECT_EQ(m.at, cv::Point(10 + int(std::lround(shift.x)),
+                                          10 + int(std::lround(shift.y))));
                 const bool whole = shift.x == std::round(shift.x) && shift.y == std::round(shift.y);
                 EXPECT_NEAR(m.position.x, corner.x + shift.x, whole ? 0.1 : 0.25);
                 EXPECT_NEAR(m.position.y, corner.y + shift.y, whole ? 0.1 : 0.25);

@@ -16,7 +16,9 @@ using namespace disstab::test;
 
 namespace {
 
-StabilizerConfig phase_config() { return estimation_only(MethodKind::Phase); }
+StabilizerConfig phase_config() {
+    return estimation_only(MethodKind::Phase);
+}
 
 void expect_same(const MotionEstimate& a, const MotionEstimate& b) {
     EXPECT_EQ(a.ok, b.ok);
@@ -105,11 +107,11 @@ TEST(PhaseCorrelation, CacheNeverChangesTheResult) {
 }
 
 TEST(PhaseCorrelation, DoesNotModifyItsInputs) {
-    const cv::Mat a = synth::textured_image({320, 240}, 5), b = synth::textured_image({320, 240}, 6);
+    const cv::Mat a = synth::textured_image({320, 240}, 5),
+                  b = synth::textured_image({320, 240}, 6);
     const cv::Mat a0 = a.clone(), b0 = b.clone();
     PhaseCorrelationEstimator est({});
     est.estimate(a, b);
     EXPECT_EQ(cv::norm(a, a0, cv::NORM_INF), 0.0);
     EXPECT_EQ(cv::norm(b, b0, cv::NORM_INF), 0.0);
 }
-

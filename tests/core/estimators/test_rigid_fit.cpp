@@ -83,8 +83,8 @@ TEST(RigidFit, IndicesAndWeightsSelectThePopulation) {
 // pulled off by pixels, the Tukey fit from the median start recovers the
 // motion to the noise (0.05 px).
 TEST(RigidFit, RobustFitRecoversAKnownMotionWithOutliers) {
-    for (const RigidTransform& t :
-         {RigidTransform{4.0, -3.0, rad_from_deg(1.0)}, RigidTransform{-9.5, 2.0, rad_from_deg(-2.0)}}) {
+    for (const RigidTransform& t : {RigidTransform{4.0, -3.0, rad_from_deg(1.0)},
+                                    RigidTransform{-9.5, 2.0, rad_from_deg(-2.0)}}) {
         Correspondences c = moved_grid(t, 0.05, 7);
         const int outliers = add_outliers(c, 4, 11);
         ASSERT_GT(outliers, int(c.size()) / 5);
@@ -109,7 +109,8 @@ TEST(RigidFit, DegenerateInputs) {
     EXPECT_TRUE(fit_rigid_robust(none, kCentre, {}).is_identity());
 
     const Correspondences c = moved_grid({1.0, 2.0, rad_from_deg(1.0)}, 0.0, 1);
-    EXPECT_TRUE(fit_rigid_least_squares(c, kCentre, std::vector<double>(c.size(), 0.0)).is_identity());
+    EXPECT_TRUE(
+        fit_rigid_least_squares(c, kCentre, std::vector<double>(c.size(), 0.0)).is_identity());
 
     // One point, or several at one place: only a translation is observable.
     Correspondences same_place;

@@ -53,13 +53,16 @@ inline StageFactory scripted_stages(const std::vector<RigidTransform>& path) {
     };
 }
 
-inline cv::Mat frame(int i) { return cv::Mat(64, 64, CV_8UC1, cv::Scalar(i)); }
+inline cv::Mat frame(int i) {
+    return cv::Mat(64, 64, CV_8UC1, cv::Scalar(i));
+}
 
 /// A wandering path: shifts of a few pixels and a fraction of a degree.
 inline std::vector<RigidTransform> wander(int n) {
     std::vector<RigidTransform> p(static_cast<std::size_t>(n));
     for (int i = 1; i < n; ++i)
-        p[std::size_t(i)] = {1.5 * std::sin(0.7 * i), 0.8 * std::cos(1.3 * i) - 0.8, 0.002 * std::sin(0.4 * i)};
+        p[std::size_t(i)] = {1.5 * std::sin(0.7 * i), 0.8 * std::cos(1.3 * i) - 0.8,
+                             0.002 * std::sin(0.4 * i)};
     return p;
 }
 

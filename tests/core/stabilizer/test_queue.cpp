@@ -174,7 +174,8 @@ TEST(StabilizerTripod, HoldsTheReferenceUntilItIsLost) {
     for (int i = 1; i < 6; ++i) {
         EXPECT_FALSE(out[std::size_t(i)].reanchored) << i;
         EXPECT_TRUE(near(out[std::size_t(i)].smoothed_path, RigidTransform{}, 0)) << i;
-        EXPECT_TRUE(near(compose(out[std::size_t(i)].correction, out[std::size_t(i)].raw_path), RigidTransform{}, 1e-9));
+        EXPECT_TRUE(near(compose(out[std::size_t(i)].correction, out[std::size_t(i)].raw_path),
+                         RigidTransform{}, 1e-9));
     }
     EXPECT_TRUE(out[6].reanchored);
     for (int i = 6; i < 10; ++i)

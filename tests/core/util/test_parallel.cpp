@@ -29,10 +29,14 @@ TEST(WorkerPool, EveryIndexOnceForEveryStripeCount) {
         const ScopedWorkerPool scope(&pool);
         for (double nstripes : {-1.0, 1.0, 3.0, 7.0, 1000.0}) {
             std::vector<std::atomic<int>> hits(97);
-            parallel_for(cv::Range(3, 100), [&](const cv::Range& r) {
-                for (int i = r.start; i < r.end; ++i) hits[std::size_t(i - 3)]++;
-            }, nstripes);
-            for (const auto& h : hits) EXPECT_EQ(h.load(), 1) << threads << " threads, " << nstripes;
+            parallel_for(
+                cv::Range(3, 100),
+                [&](const cv::Range& r) {
+                    for (int i = r.start; i < r.end; ++i) hits[std::size_t(i - 3)]++;
+                },
+                nstripes);
+            for (const auto& h : hits)
+                EXPECT_EQ(h.load(), 1) << threads << " threads, " << nstripes;
         }
     }
 }
@@ -44,22 +48,28 @@ TEST(WorkerPool, UsesItsWorkersAndTheCaller) {
     std::set<std::thread::id> ids;
     // Repeated: one call may by chance be finished by fewer threads.
     for (int round = 0; round < 50 && ids.size() < 3; ++round)
-        parallel_for(cv::Range(0, 64), [&](const cv::Range&) {
-            std::this_thread::sleep_for(std::chrono::microseconds(200));
-            const std::lock_guard<std::mutex> g(m);
-            ids.insert(std::this_thread::get_id());
-        }, 64);
+        parallel_for(
+            cv::Range(0, 64),
+            [&](const cv::Range&) {
+                std::this_thread::sleep_for(std::chrono::microseconds(200));
+                const std::lock_guard<std::mutex> g(m);
+                ids.insert(std::this_thread::get_id());
+            },
+            64);
     EXPECT_EQ(ids.size(), 3u);
 }
 
 TEST(WorkerPool, NoScopeRunsOnTheCallerInOneCall) {
     int calls = 0;
     std::thread::id who;
-    parallel_for(cv::Range(0, 10), [&](const cv::Range& r) {
-        ++calls;
-        who = std::this_thread::get_id();
-        EXPECT_EQ(r, cv::Range(0, 10));
-    }, 10);
+    parallel_for(
+        cv::Range(0, 10),
+        [&](const cv::Range& r) {
+            ++calls;
+            who = std::this_thread::get_id();
+            EXPECT_EQ(r, cv::Range(0, 10));
+        },
+        10);
     EXPECT_EQ(calls, 1);
     EXPECT_EQ(who, std::this_thread::get_id());
 }
@@ -82,13 +92,19 @@ TEST(WorkerPool, NestedLoopRunsOnItsOwnThread) {
     WorkerPool pool(2);
     const ScopedWorkerPool scope(&pool);
     std::atomic<int> inner_calls{0}, total{0};
-    parallel_for(cv::Range(0, 8), [&](const cv::Range& r) {
-        for (int i = r.start; i < r.end; ++i)
-            parallel_for(cv::Range(0, 4), [&](const cv::Range& q) {
-                ++inner_calls;
-                total += q.end - q.start;
-            }, 4);
-    }, 8);
+    parallel_for(
+        cv::Range(0, 8),
+        [&](const cv::Range& r) {
+            for (int i = r.start; i < r.end; ++i)
+                parallel_for(
+                    cv::Range(0, 4),
+                    [&](const cv::Range& q) {
+                        ++inner_calls;
+                        total += q.end - q.start;
+                    },
+                    4);
+        },
+        8);
     EXPECT_EQ(inner_calls.load(), 8);  // one unsplit call each
     EXPECT_EQ(total.load(), 32);
 }
@@ -96,12 +112,17 @@ TEST(WorkerPool, NestedLoopRunsOnItsOwnThread) {
 TEST(WorkerPool, RethrowsAStripesException) {
     WorkerPool pool(2);
     const ScopedWorkerPool scope(&pool);
-    EXPECT_THROW(parallel_for(cv::Range(0, 16), [](const cv::Range& r) {
-        if (r.start <= 9 && 9 < r.end) throw std::runtime_error("stripe 9");
-    }, 16), std::runtime_error);
+    EXPECT_THROW(parallel_for(
+                     cv::Range(0, 16),
+                     [](const cv::Range& r) {
+                         if (r.start <= 9 && 9 < r.end) throw std::runtime_error("stripe 9");
+                     },
+                     16),
+                 std::runtime_error);
     // and the pool still works
     std::atomic<int> n{0};
-    parallel_for(cv::Range(0, 16), [&](const cv::Range& r) { n += r.end - r.start; }, 16);
+    parallel_for(
+        cv::Range(0, 16), [&](const cv::Range& r) { n += r.end - r.start; }, 16);
     EXPECT_EQ(n.load(), 16);
 }
 
@@ -111,9 +132,12 @@ TEST(WorkerPool, TwoPoolsOnTwoThreadsAtOnce) {
         const ScopedWorkerPool scope(&pool);
         for (int round = 0; round < 200; ++round) {
             std::vector<long> v(1000, 0);
-            parallel_for(cv::Range(0, 1000), [&](const cv::Range& r) {
-                for (int i = r.start; i < r.end; ++i) v[std::size_t(i)] = i;
-            }, 10);
+            parallel_for(
+                cv::Range(0, 1000),
+                [&](const cv::Range& r) {
+                    for (int i = r.start; i < r.end; ++i) v[std::size_t(i)] = i;
+                },
+                10);
             out = 0;
             for (long x : v) out += x;
         }
@@ -137,7 +161,8 @@ TEST(OpenCvThreads, DisFlowDoesNotDependOnTheThreadCount) {
     cv::warpAffine(a, b, cv::Matx23d(1, 0.01, 2.3, -0.01, 1, 1.1), a.size());
     const int saved = cv::getNumThreads();
     for (int finest : {2, 1}) {
-        cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_ULTRAFAST);
+        cv::Ptr<cv::DISOpticalFlow> dis =
+            cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_ULTRAFAST);
         dis->setFinestScale(finest);
         cv::Mat reference;
         for (int threads : {1, 2, 4, 8}) {
@@ -147,7 +172,8 @@ TEST(OpenCvThreads, DisFlowDoesNotDependOnTheThreadCount) {
             if (reference.empty())
                 reference = flow.clone();
             else
-                EXPECT_EQ(cv::norm(flow, reference, cv::NORM_INF), 0.0) << threads << " threads, finest " << finest;
+                EXPECT_EQ(cv::norm(flow, reference, cv::NORM_INF), 0.0)
+                    << threads << " threads, finest " << finest;
         }
     }
     cv::setNumThreads(saved);
