@@ -14,9 +14,11 @@
  * motion from the previous frame (#GstDisstab:method), accumulates it into
  * the camera path, smooths that path (#GstDisstab:smoother) and warps the
  * frame (every plane, in its native format) so that the output follows the
- * smoothed path. Areas uncovered by the warp are black by default;
- * #GstDisstab:border replicates or mirrors the edge, zooms them out of
- * sight (fixed or adaptive zoom) or fills them from the previous output.
+ * smoothed path. By default the path is planned inside a crop budget
+ * (#GstDisstab:crop-budget, 8% of each side) and the output is zoomed by
+ * that much, so no uncovered area shows (#GstDisstab:border crop);
+ * #GstDisstab:border also paints them black, replicates or mirrors the edge,
+ * zooms adaptively or fills them from the previous output.
  *
  * #GstDisstab:motion-model (and its alias #GstDisstab:rotation) chooses
  * translation-only, rigid or similarity (zoom) motion; #GstDisstab:tripod

@@ -8,9 +8,9 @@
 
 /* Every property of the element, declared once: one row of kProperties
  * gives its name, nick, blurb, range, flags and the field it lives in.
- * The type and the default come from that field of the core's
- * disstab::StabilizerConfig (src/disstab/config.hpp), so they cannot drift
- * from the core. Adding a property is adding a row. The blurb is one
+ * The type comes from that field of the core's disstab::StabilizerConfig
+ * (src/disstab/config.hpp) and the default from disstab::recommended_config
+ * (src/disstab/recommended_config.hpp), so they cannot drift from the core. Adding a property is adding a row. The blurb is one
  * sentence for gst-inspect-1.0; what the property does in detail, and when
  * a change takes effect, goes in the table of docs/element.md (a test
  * compares the two). */
@@ -183,8 +183,8 @@ const PropertyRow kProperties[] = {
       "smoother; border=crop zooms by 1/(1 - crop-budget) (0: no bound)",
       CONFIG (border.crop_budget), nullptr, 0.0, 0.5, PLAYING, nullptr },
   { "zoom-percent", "Zoom percent",
-      "border=crop: the zoom in percent, 0 to measure it over the first 30 "
-      "frames; border=adaptive-zoom: the largest zoom (0: 50)",
+      "border=crop: the zoom in percent (0: the crop budget's, or measured "
+      "without a budget); border=adaptive-zoom: the largest zoom (0: 50)",
       CONFIG (border.zoom_percent), nullptr, 0.0, 50.0, PLAYING, nullptr },
   { "zoom-speed", "Zoom speed",
       "border=adaptive-zoom: the largest change of the zoom per frame, in "

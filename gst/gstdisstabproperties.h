@@ -11,15 +11,18 @@
 #include <gst/gst.h>
 
 #include "disstab/config.hpp"
+#include "disstab/recommended_config.hpp"
 
 /* Property values, written by the application, read by the streaming
  * thread at frame boundaries. The element guards them with its
  * GST_OBJECT_LOCK. */
 struct GstDisstabSettings
 {
-  disstab::StabilizerConfig config; /* what the core gets, as it is */
-  bool post_messages = false;       /* the element's own; read at every frame */
-  bool dirty = false;               /* config changed since the core took it */
+  /* what the core gets, as it is; the element's defaults are the core's
+   * recommended settings (src/disstab/recommended_config.hpp) */
+  disstab::StabilizerConfig config = disstab::recommended_config ();
+  bool post_messages = false; /* the element's own; read at every frame */
+  bool dirty = false;         /* config changed since the core took it */
 };
 
 /* Installs every property of the table (gstdisstabproperties.cpp), with

@@ -1,6 +1,7 @@
 core_sources = files(
   'rigid_transform.cpp',
   'config.cpp',
+  'recommended_config.cpp',
   'factory.cpp',
   'trust/border_probe.cpp',
   'trust/motion_trust.cpp',

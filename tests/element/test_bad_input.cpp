@@ -69,7 +69,7 @@ static const SizeCase kSmall[] = {
 GST_START_TEST(test_too_small_passes_through) {
     const SizeCase& c = kSmall[__i__];
     const GstVideoInfo info = video_info(c.format, c.width, c.height);
-    Stream s(info, {{"post-messages", "true"}});
+    Stream s(info, {{"border", "black"}, {"crop-budget", "0"}, {"post-messages", "true"}});
     const Shaky seq = shaky({c.width, c.height}, 6, true, 1.0, 0.2);
     std::vector<GstBuffer*> out = run_all(s, seq.images);
     for (size_t k = 0; k < out.size(); ++k) {
@@ -232,7 +232,10 @@ GST_START_TEST(test_featureless_frames) {
     const std::vector<std::pair<const char*, cv::Mat>> kinds = {
         {"black", uniform(0)}, {"white", uniform(255)}, {"grey", uniform(128)}, {"ramp", ramp()}};
     for (const auto& kind : kinds) {
-        Stream s(info, {{"post-messages", "true"}, {"method", method}});
+        Stream s(info, {{"border", "black"},
+                        {"crop-budget", "0"},
+                        {"post-messages", "true"},
+                        {"method", method}});
         std::vector<GstBuffer*> out = run_all(s, std::vector<cv::Mat>(8, kind.second));
         GstBuffer* in = make_frame(info, kind.second);
         for (size_t k = 0; k < out.size(); ++k)

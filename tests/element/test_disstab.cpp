@@ -19,6 +19,7 @@
 
 #include "disstab/config.hpp"
 #include "disstab/factory.hpp"
+#include "disstab/recommended_config.hpp"
 #include "disstab/rigid_transform.hpp"
 #include "disstab/stabilizer.hpp"
 #include "io/transform_log.hpp"
@@ -232,7 +233,7 @@ GST_START_TEST(test_identical_frames_unchanged) {
     GST_INFO("format %s", gst_video_format_to_string(format));
     const GstVideoInfo info = video_info(format, 320, 240);
     const cv::Mat image = synth::textured_colour_image({320, 240}, 3);
-    Stream run(info, {{"post-messages", "true"}});
+    Stream run(info, {{"border", "black"}, {"crop-budget", "0"}, {"post-messages", "true"}});
     for (int i = 0; i < 10; ++i) run.push(image, i);
     std::vector<GstBuffer*> out = run.finish();
 
@@ -352,7 +353,7 @@ GST_START_TEST(test_every_plane_warped) {
     const int n = 8;
     const GstVideoInfo info = video_info(format, 320, 240);
     const Shaky seq = shaky({320, 240}, n, true, 6.0, 1.0);
-    Stream run(info, {{"post-messages", "true"}});
+    Stream run(info, {{"border", "black"}, {"crop-budget", "0"}, {"post-messages", "true"}});
     run.push_all(seq.images);
     std::vector<GstBuffer*> out = run.finish();
     fail_unless_equals_int(out.size(), n);
@@ -401,7 +402,9 @@ GST_START_TEST(test_correction_limits) {
     const int n = 30;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 320, 240);
     const Shaky seq = shaky({320, 240}, n, false, 6.0, 1.0);
-    Stream run(info, {{"post-messages", "true"},
+    Stream run(info, {{"border", "black"},
+                      {"crop-budget", "0"},
+                      {"post-messages", "true"},
                       {"max-shift-x", "1.5"},
                       {"max-shift-y", "1.0"},
                       {"max-angle", "0.1"}});
@@ -464,7 +467,7 @@ GST_END_TEST;
 
 GST_START_TEST(test_too_small_passes_through) {
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 16, 16);
-    Stream run(info, {{"post-messages", "true"}});
+    Stream run(info, {{"border", "black"}, {"crop-budget", "0"}, {"post-messages", "true"}});
     std::vector<cv::Mat> images;
     cv::RNG rng(5);
     for (int i = 0; i < 5; ++i) {
@@ -514,7 +517,7 @@ GST_START_TEST(test_discont_resets) {
     const int n = 20, cut = 10;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 320, 240);
     const Shaky seq = shaky({320, 240}, n, false);
-    Stream run(info, {{"post-messages", "true"}});
+    Stream run(info, {{"border", "black"}, {"crop-budget", "0"}, {"post-messages", "true"}});
     for (int i = 0; i < n; ++i) run.push(seq.images[i], i, i == cut);
     std::vector<GstBuffer*> out = run.finish();
 
@@ -952,7 +955,7 @@ static GParamSpec* find_property(GstElement* element, const char* name, GType ty
 GST_START_TEST(test_properties) {
     GstElement* e = gst_element_factory_make("disstab", nullptr);
     fail_unless(e != nullptr);
-    const disstab::StabilizerConfig defaults;
+    const disstab::StabilizerConfig defaults = disstab::recommended_config();
     const GParamFlags playing = GParamFlags(G_PARAM_READWRITE | GST_PARAM_MUTABLE_PLAYING);
     const GParamFlags tuning = GParamFlags(playing | GST_PARAM_CONTROLLABLE);
 
@@ -1187,8 +1190,14 @@ GST_START_TEST(test_retune_while_streaming) {
     const int n = 40, change = 20;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 320, 240);
     const Shaky seq = shaky({320, 240}, n, false);
-    Stream base(info, {{"post-messages", "true"}});
-    Stream tuned(info, {{"post-messages", "true"}});
+    Stream base(info, {{"smoother", "kalman"},
+                       {"border", "black"},
+                       {"crop-budget", "0"},
+                       {"post-messages", "true"}});
+    Stream tuned(info, {{"smoother", "kalman"},
+                        {"border", "black"},
+                        {"crop-budget", "0"},
+                        {"post-messages", "true"}});
     base.push_all(seq.images);
     for (int i = 0; i < n; ++i) {
         if (i == change) g_object_set(tuned.element(), "kalman-process-noise", 100.0, nullptr);
@@ -1277,7 +1286,10 @@ GST_START_TEST(test_smoother_none_reports_only) {
     const int n = 10;
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_I420, 320, 240);
     const Shaky seq = shaky({320, 240}, n, true);
-    Stream run(info, {{"smoother", "none"}, {"post-messages", "true"}});
+    Stream run(info, {{"border", "black"},
+                      {"crop-budget", "0"},
+                      {"smoother", "none"},
+                      {"post-messages", "true"}});
     run.push_all(seq.images);
     std::vector<GstBuffer*> out = run.finish();
     fail_unless_equals_int(out.size(), n);

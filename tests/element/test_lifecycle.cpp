@@ -251,7 +251,11 @@ GST_START_TEST(test_flushing_seek_no_stale_output) {
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, 160, 120);
     const Shaky before_seek = shaky({160, 120}, n);
     const Shaky after_seek = shaky({160, 120}, n, false, 4.0, 0.5, 23);
-    Stream s(info, {{"smoother", "moving-average"}, {"lookahead", "3"}, {"post-messages", "true"}});
+    Stream s(info, {{"border", "black"},
+                    {"crop-budget", "0"},
+                    {"smoother", "moving-average"},
+                    {"lookahead", "3"},
+                    {"post-messages", "true"}});
     FreedCounter freed;
     for (int i = 0; i < n; ++i)
         fail_unless_equals_int(s.push_buffer(freed.track(s.frame(before_seek.images[i], i))),
@@ -306,8 +310,11 @@ GST_START_TEST(test_caps_renegotiation) {
         video_info(GST_VIDEO_FORMAT_NV12, 160, 120),
     };
     const int per_caps = 8;
-    Stream s(infos[0],
-             {{"smoother", "moving-average"}, {"lookahead", "2"}, {"post-messages", "true"}});
+    Stream s(infos[0], {{"border", "black"},
+                        {"crop-budget", "0"},
+                        {"smoother", "moving-average"},
+                        {"lookahead", "2"},
+                        {"post-messages", "true"}});
     Timeline t;
     watch_src(s.element(), &t);
     std::vector<Shaky> seqs;
@@ -414,8 +421,11 @@ GST_START_TEST(test_one_frame_stream) {
     const SmootherCase& sm = kSmoothers[__i__];
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_NV12, 160, 120);
     const Shaky seq = shaky({160, 120}, 1, true);
-    Stream s(info,
-             {{"smoother", sm.smoother}, {"lookahead", sm.lookahead}, {"post-messages", "true"}});
+    Stream s(info, {{"border", "black"},
+                    {"crop-budget", "0"},
+                    {"smoother", sm.smoother},
+                    {"lookahead", sm.lookahead},
+                    {"post-messages", "true"}});
     Timeline t;
     watch_src(s.element(), &t);
     s.push(seq.images[0], 0);

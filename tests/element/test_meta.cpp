@@ -177,7 +177,7 @@ GST_END_TEST;
 // carries ours only. An unwarped first frame carries the identity.
 GST_START_TEST(test_upstream_meta_is_replaced) {
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, kW, kH);
-    Stream stream(info, {});
+    Stream stream(info, {{"border", "black"}, {"crop-budget", "0"}});
     for (int i = 0; i < 5; ++i) {
         GstBuffer* b = stream.frame(clip().images[i], i);
         GstVideoAffineTransformationMeta* up = gst_buffer_add_video_affine_transformation_meta(b);

@@ -72,7 +72,7 @@ struct FileStream {
 // through "disstab post-messages=true <props>".
 void run(Run& r, int w, int h, const std::string& props, const std::vector<int>& indices = {}) {
     const GstVideoInfo info = video_info(GST_VIDEO_FORMAT_GRAY8, w, h);
-    FileStream s("disstab post-messages=true " + props);
+    FileStream s("disstab post-messages=true border=black crop-budget=0 " + props);
     gst_harness_set_src_caps(s.h, gst_video_info_to_caps(&info));
     for (int k = 0; k < (indices.empty() ? kFrames : int(indices.size())); ++k) {
         const int i = indices.empty() ? k : indices[k];
@@ -168,8 +168,9 @@ GST_END_TEST;
 GST_START_TEST(test_resmooth) {
     const std::string path = temp_path("resmooth.csv");
     Run written, same, longer;
-    run(written, kW, kH, "transform-file=" + path);
-    run(same, kW, kH, "transform-input-mode=resmooth transform-input=" + path);
+    // kalman: the planner, in resmooth, plans the whole recorded path instead
+    run(written, kW, kH, "smoother=kalman transform-file=" + path);
+    run(same, kW, kH, "smoother=kalman transform-input-mode=resmooth transform-input=" + path);
     for (int i = 0; i < kFrames; ++i) {
         fail_unless(
             std::abs(written.messages[i].correction_x - same.messages[i].correction_x) < 1e-6,
