@@ -7,6 +7,16 @@
 //
 //   build/bench/smoother-tradeoff [--frames N] [--size WxH] [--fps F] [--seed N]
 //                                 [--profiles a,b] [--csv FILE] [--summary-only]
+//                                 [--crop-budget B] [--planner KEY=V,...] [--only TEXT]
+//                                 [--time-frames N]
+//
+// --crop-budget: the budget every smoother is held to (default: the
+// element's, recommended_config()); 0 measures the smoothers unbounded.
+// --planner: PlannerOptions fields for smoother=planner (planner_option()),
+// for tuning runs. --only: only the settings whose name contains TEXT (and
+// the references they are compared with). --time-frames: instead of the
+// tables, the CPU time per frame of each smoother setting on an N-frame
+// strong-shake path (many budget bounds active), for docs/performance.md.
 //
 // The defaults are those of bench/clips.sh (150 frames, 640x480, 30 fps,
 // seed 1), so that a profile's path here is the truth CSV of bench/compare's
@@ -16,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <fstream>
 #include <map>
@@ -26,6 +37,7 @@
 #include <vector>
 
 #include "disstab/factory.hpp"
+#include "disstab/recommended_config.hpp"
 #include "gaussian_path.hpp"  // bench/reference/
 #include "metrics/plan_score.hpp"
 #include "plan/constrained_planner.hpp"
@@ -129,13 +141,16 @@ std::vector<RigidTransform> plan(const Setting& s, const std::vector<RigidTransf
     return bench::gaussian_path(raw, s.sigma, s.back, s.ahead, s.edge);
 }
 
-std::vector<Setting> settings(int frames, const std::vector<int>& lookaheads) {
+std::vector<Setting> settings(int frames, const std::vector<int>& lookaheads, double crop_budget,
+                              const PlannerOptions& planner) {
     std::vector<Setting> out;
     for (SmootherKind kind : all_kinds()) {
         std::vector<int> seen;
         for (int l : lookaheads) {
             StabilizerConfig c;
             c.smoother = kind;
+            c.border.crop_budget = crop_budget;
+            c.planner = planner;
             c.lookahead_frames = l < 0 ? frames : l;
             const int latency = make_smoother(c)->lookahead_frames();
             bool dup = false;
@@ -160,6 +175,7 @@ std::vector<Setting> settings(int frames, const std::vector<int>& lookaheads) {
         Setting s;
         StabilizerConfig c;
         c.smoother = SmootherKind::Kalman;
+        c.border.crop_budget = crop_budget;
         c.kalman.process_noise = 0.001;
         c.lookahead_frames = l < 0 ? frames : l;
         s.family = "kalman q=0.001";
@@ -220,10 +236,47 @@ std::vector<std::string> split(const std::string& s, char sep) {
     std::fprintf(rc ? stderr : stdout,
                  "usage: smoother-tradeoff [--frames N] [--size WxH] [--fps F] [--seed N]\n"
                  "                         [--profiles a,b,...] [--csv FILE] [--summary-only]\n"
+                 "                         [--crop-budget B] [--planner KEY=V,...] [--only TEXT]\n"
+                 "                         [--time-frames N]\n"
                  "defaults: bench/clips.sh's clips (150 frames, 640x480, 30 fps, seed 1), every\n"
                  "disstab-shake profile; markdown on stdout, one CSV row per profile and setting\n"
                  "with --csv.\n");
     std::exit(rc);
+}
+
+// One PlannerOptions field by name (the field's own name), for --planner.
+bool planner_option(PlannerOptions& o, const std::string& key, double v) {
+    if (key == "follow_weight")
+        o.follow_weight = v;
+    else if (key == "velocity_weight")
+        o.velocity_weight = v;
+    else if (key == "acceleration_weight")
+        o.acceleration_weight = v;
+    else if (key == "jerk_weight")
+        o.jerk_weight = v;
+    else if (key == "angle_share")
+        o.angle_share = v;
+    else if (key == "acceleration_huber_px")
+        o.acceleration_huber_px = v;
+    else if (key == "huber_iterations")
+        o.huber_iterations = int(v);
+    else if (key == "past_frames")
+        o.past_frames = int(v);
+    else if (key == "prediction_frames")
+        o.prediction_frames = int(v);
+    else if (key == "prediction_keep")
+        o.prediction_keep = v;
+    else if (key == "fit_frames")
+        o.fit_frames = int(v);
+    else if (key == "causal_sigma_frames")
+        o.causal_sigma_frames = v;
+    else if (key == "causal_trend_share")
+        o.causal_trend_share = v;
+    else if (key == "recorded_horizon_frames")
+        o.recorded_horizon_frames = int(v);
+    else
+        return false;
+    return true;
 }
 
 std::string f2(double v) {
@@ -243,6 +296,11 @@ int main(int argc, char** argv) {
     std::string csv_path;
     bool summary_only = false;
     std::vector<std::string> profiles;
+    const StabilizerConfig recommended = recommended_config();
+    double crop_budget = recommended.border.crop_budget;
+    PlannerOptions planner = recommended.planner;
+    std::string only;
+    int time_frames = 0;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto value = [&]() -> std::string {
@@ -264,7 +322,23 @@ int main(int argc, char** argv) {
             csv_path = value();
         else if (a == "--summary-only")
             summary_only = true;
-        else if (a == "-h" || a == "--help")
+        else if (a == "--crop-budget")
+            crop_budget = std::atof(value().c_str());
+        else if (a == "--only")
+            only = value();
+        else if (a == "--time-frames")
+            time_frames = std::atoi(value().c_str());
+        else if (a == "--planner") {
+            for (const std::string& kv : split(value(), ',')) {
+                const std::size_t eq = kv.find('=');
+                if (eq == std::string::npos ||
+                    !planner_option(planner, kv.substr(0, eq), std::atof(kv.c_str() + eq + 1))) {
+                    std::fprintf(stderr, "smoother-tradeoff: bad --planner item '%s'\n",
+                                 kv.c_str());
+                    return 2;
+                }
+            }
+        } else if (a == "-h" || a == "--help")
             usage(0);
         else
             usage(2);
@@ -272,6 +346,25 @@ int main(int argc, char** argv) {
     if (frames < 40 || size.width < 64 || size.height < 48 || fps <= 0) usage(2);
     if (profiles.empty())
         for (const auto& p : synth::shake_presets()) profiles.push_back(p.name);
+
+    if (time_frames > 0) {
+        // CPU time of the smoothers alone (std::clock: this process's time).
+        const Clip clip =
+            make_clip(*synth::find_shake_preset("strong-shake"), time_frames, size, fps, seed);
+        std::printf(
+            "| smoother | latency (frames) | ms per frame (%d frames, strong-shake, crop budget "
+            "%g) |\n|---|---|---:|\n",
+            time_frames, crop_budget);
+        for (const auto& s : settings(time_frames, {0, 5, 10, 15, 30, -1}, crop_budget, planner)) {
+            if (!s.config || (!only.empty() && s.name.find(only) == std::string::npos)) continue;
+            const std::clock_t start = std::clock();
+            const auto path = run_smoother(*s.config, clip.raw, size);
+            const double ms = 1e3 * double(std::clock() - start) / CLOCKS_PER_SEC;
+            std::printf("| %s | %s | %.4f |\n", s.name.c_str(), s.latency.c_str(),
+                        ms / std::max<std::size_t>(1, path.size()));
+        }
+        return 0;
+    }
 
     std::vector<Clip> clips;
     for (const auto& name : profiles) {
@@ -283,7 +376,14 @@ int main(int argc, char** argv) {
         clips.push_back(make_clip(*p, frames, size, fps, seed));
     }
     const std::vector<int> lookaheads = {0, 5, 10, 15, 30, -1};  // -1: the whole clip
-    const std::vector<Setting> all = settings(frames, lookaheads);
+    std::vector<Setting> all = settings(frames, lookaheads, crop_budget, planner);
+    if (!only.empty()) {
+        // Keep the matching settings and every reference (the Gaussians they are compared with).
+        std::vector<Setting> kept;
+        for (const auto& s : all)
+            if (s.reference || s.name.find(only) != std::string::npos) kept.push_back(s);
+        all = kept;
+    }
 
     std::vector<Result> results;
     for (const auto& s : all)

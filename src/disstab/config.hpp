@@ -299,8 +299,14 @@ struct KalmanOptions {
 struct PlannerOptions {
     double follow_weight = 1.0;  ///< pull towards the raw path (> 0)
     double velocity_weight = 0.0;
-    double acceleration_weight = 4e3;  ///< a low-pass with its half-power period near 50 frames
+    double acceleration_weight = 5e3;  ///< a low-pass with its half-power period near 50 frames
     double jerk_weight = 0.0;
+    /// Above this frame-to-frame acceleration of the planned path (px per
+    /// frame^2; the angle's in px at the budget's lever) the acceleration
+    /// term grows linearly, not quadratically (a Huber penalty): the path
+    /// may turn into a pan at a point instead of rounding it. 0: pure L2.
+    double acceleration_huber_px = 0.024;
+    int huber_iterations = 8;  ///< reweighted solves for the Huber penalty
     /// Share of the budget's margin the rotation may use; the translation
     /// gets what the planned rotation leaves.
     double angle_share = 0.9;

@@ -1,20 +1,32 @@
 #include "plan/constrained_planner.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace disstab {
 
 namespace {
 
-// acceleration_weight is for 15 frames of look-ahead. The weight of a
-// Whittaker smoother grows with the fourth power of its cut-off period, and
-// a longer look-ahead can afford a proportionally longer one (as the
-// centred Gaussian of sigma L it is measured against), so the weight is
-// scaled by (L / 15)^4, L clamped to 5..30.
+// acceleration_weight (and acceleration_huber_px) are for 15 frames of
+// look-ahead. The weight of a Whittaker smoother grows with the fourth
+// power of its cut-off period, and a longer look-ahead can afford a
+// proportionally longer one (as the centred Gaussian of sigma L it is
+// measured against), so above 15 frames the weight is scaled by (L / 15)^4
+// (L at most 30). The Huber threshold is divided by that factor to the
+// power 0.75, so the cost of turning into a pan (weight x threshold x the
+// turn, in the linear part of the penalty) grows only as the factor^0.25:
+// a longer look-ahead smooths shake more without rounding a pan start much
+// more. (Power 1, the same turn cost at every look-ahead, followed pans
+// best but left 0.53 px on handheld-walk at 30 frames against 0.39; power
+// 0.5 the reverse, docs/smoothing.md.) Below 15 frames the weights of 15
+// are kept: scaled down, the short plans were shakier than the causal
+// gimbal.
 PlannerOptions for_lookahead(PlannerOptions o, int lookahead) {
-    const double l = std::clamp(double(lookahead), 5.0, 30.0) / 15.0;
-    o.acceleration_weight *= l * l * l * l;
+    const double l = std::clamp(double(lookahead), 15.0, 30.0) / 15.0;
+    const double scale = l * l * l * l;
+    o.acceleration_weight *= scale;
+    o.acceleration_huber_px /= std::pow(scale, 0.75);
     return o;
 }
 
@@ -153,7 +165,9 @@ std::optional<RigidTransform> ConstrainedPlanner::pop_smoothed() {
 std::vector<RigidTransform> plan_recorded_path(const std::vector<RigidTransform>& raw,
                                                const PlannerOptions& options, double crop_budget,
                                                cv::Size frame_size) {
-    PlannerOptions o = options;
+    // The weights of 30 frames of look-ahead (the steadiest measured), with
+    // the longer horizon of the file.
+    PlannerOptions o = for_lookahead(options, 30);
     o.prediction_frames = 0;
     ConstrainedPlanner planner(o, crop_budget, std::max(1, options.recorded_horizon_frames), false);
     planner.set_frame_size(frame_size);

@@ -55,15 +55,19 @@ void build(const PathProblem& pb, Banded& h, std::vector<double>& g) {
                 const int j = k - order + i;
                 if (j < 0) fixed += c[std::size_t(i)] * history_at(j);
             }
+            const auto& scale = pb.weights.acceleration_scale;
+            const double wk = order == 2 && std::size_t(k) < scale.size()
+                                  ? w[order] * scale[std::size_t(k)]
+                                  : w[order];
             for (int i = 0; i <= order; ++i) {
                 const int j = k - order + i;
                 if (j < 0) continue;
-                g[std::size_t(j)] += w[order] * c[std::size_t(i)] * fixed;
+                g[std::size_t(j)] += wk * c[std::size_t(i)] * fixed;
                 for (int l = i; l <= order; ++l) {
                     const int m = k - order + l;
                     if (m < 0) continue;
                     h.a[std::size_t(m - j)][std::size_t(j)] +=
-                        w[order] * c[std::size_t(i)] * c[std::size_t(l)];
+                        wk * c[std::size_t(i)] * c[std::size_t(l)];
                 }
             }
         }

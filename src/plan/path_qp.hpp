@@ -33,6 +33,11 @@ struct PathWeights {
     double velocity = 0.0;
     double acceleration = 0.0;
     double jerk = 0.0;
+    /// Optional, per row k of the acceleration term (the second difference
+    /// ending at p_k): a factor on `acceleration` there. Empty: 1 everywhere.
+    /// The window plan sets it to make the term a Huber penalty by
+    /// iteratively reweighted least squares (window_plan.cpp).
+    std::vector<double> acceleration_scale;
 };
 
 struct PathProblem {

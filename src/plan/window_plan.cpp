@@ -1,5 +1,6 @@
 #include "plan/window_plan.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace disstab {
@@ -38,10 +39,28 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
     pb.ref.resize(n);
     pb.lo.resize(n);
     pb.hi.resize(n);
+    // The angle's Huber threshold: the pixel one at the corners' lever.
+    const double lever = std::max({budget.lever_x_px, budget.lever_y_px, 1.0});
     auto solve = [&](int component) {
         pb.history = history.values[std::size_t(component)];
+        pb.weights.acceleration_scale.clear();
         PathSolution* w = warm ? &(*warm)[std::size_t(component)] : nullptr;
         PathSolution s = solve_path(pb, w);
+        const double delta = options.acceleration_huber_px / (component == 0 ? lever : 1.0);
+        if (delta > 0 && pb.weights.acceleration > 0) {
+            // Iteratively reweighted least squares (Huber's M-estimation
+            // weights): a row whose second difference exceeds delta gets
+            // the weight delta / |D2 p|, so its cost is linear in |D2 p|,
+            // as the L1 paths of Grundmann, Kwatra and Essa (CVPR 2011) are.
+            for (int it = 0; it < options.huber_iterations; ++it) {
+                pb.weights.acceleration_scale.assign(n, 1.0);
+                for (std::size_t k = 2; k < n; ++k) {
+                    const double a = std::fabs(s.path[k] - 2 * s.path[k - 1] + s.path[k - 2]);
+                    if (a > delta) pb.weights.acceleration_scale[k] = delta / a;
+                }
+                s = solve_path(pb, &s);
+            }
+        }
         if (w) *w = s;
         return s.path;
     };

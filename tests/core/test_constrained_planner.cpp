@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "disstab/factory.hpp"
 #include "path_metrics.hpp"
@@ -206,6 +207,47 @@ TEST(ConstrainedPlanner, SteadierThanTheCentredGaussianOfTheSameLookahead) {
         const double planner = true_jitter(run(*s, raw), poses, intended);
         const double reference = true_jitter(gauss, poses, intended);
         EXPECT_LT(planner, reference) << "L " << l << " budget " << needed;
+    }
+}
+
+// The Huber penalty on acceleration (PlannerOptions::acceleration_huber_px,
+// window_plan.cpp): a pan start under shake is a velocity step, which an
+// L2 path rounds over tens of frames and the true jitter counts as shake;
+// with the penalty the path turns close to the step. Against the same
+// plan with the pure L2 penalty (threshold 0), on a shaky pan start and on
+// a whip pan (24 px/frame for 16 frames), with look-ahead and two-pass.
+TEST(ConstrainedPlanner, HuberPenaltyTurnsIntoAPanNearTheStep) {
+    synth::ShakeProfile pan;
+    pan.jitter_px = 2.0;
+    pan.jitter_deg = 0.25;
+    pan.correlation_frames = 2.0;
+    pan.pan_px_per_frame = {3.0, 0.0};
+    pan.pan_start_frame = 60;
+    pan.seed = 4242;
+    synth::ShakeProfile whip = pan;
+    whip.pan_px_per_frame = {0.0, 0.0};
+    whip.whip_start_frame = 80;
+    whip.whip_px_per_frame = {24.0, 2.0};
+    whip.whip_frames = 16;
+    whip.whip_ramp_frames = 3;
+    const int n = 240;
+    for (const auto& [name, profile] : {std::pair{"pan", pan}, std::pair{"whip", whip}}) {
+        const auto poses = synth::camera_path(profile, n);
+        const auto intended = synth::intended_path(profile, n);
+        const auto raw = raw_path(poses);
+        for (int l : {15, 30, -1}) {  // -1: the recorded path (two-pass)
+            auto plan = [&](double huber) {
+                StabilizerConfig c = planner_config(l < 0 ? 0 : l, 0.08);
+                c.planner.acceleration_huber_px = huber;
+                if (l < 0) return plan_recorded_path(raw, c.planner, 0.08, kSize);
+                auto s = make_smoother(c);
+                return run(*s, raw);
+            };
+            const double huber =
+                true_jitter(plan(PlannerOptions{}.acceleration_huber_px), poses, intended);
+            const double l2 = true_jitter(plan(0.0), poses, intended);
+            EXPECT_LT(huber, 0.6 * l2) << name << " L " << l << ": " << huber << " vs " << l2;
+        }
     }
 }
 

@@ -27,7 +27,12 @@ double objective(const PathProblem& pb, const std::vector<double>& p) {
         if (i >= past) {}  // every difference touching a variable counts
         const double d1 = all[i] - all[i - 1];
         if (i >= past) f += w[1] * d1 * d1;
-        if (i >= 2 && i >= past) f += w[2] * std::pow(all[i] - 2 * all[i - 1] + all[i - 2], 2);
+        const std::size_t k = std::size_t(i - past);  // the variable the row ends at
+        const double scale = i >= past && k < pb.weights.acceleration_scale.size()
+                                 ? pb.weights.acceleration_scale[k]
+                                 : 1.0;
+        if (i >= 2 && i >= past)
+            f += w[2] * scale * std::pow(all[i] - 2 * all[i - 1] + all[i - 2], 2);
         if (i >= 3 && i >= past)
             f += w[3] * std::pow(all[i] - 3 * all[i - 1] + 3 * all[i - 2] - all[i - 3], 2);
     }
@@ -106,6 +111,34 @@ TEST(PathQp, BoundedSolutionIsFeasibleAndOptimal) {
                 q[k] = std::clamp(q[k] + step, pb.lo[k], pb.hi[k]);
                 EXPECT_GE(objective(pb, q), f - 1e-9) << "trial " << trial << " k " << k;
             }
+    }
+}
+
+// The per-row acceleration factors (the window plan's Huber reweighting)
+// enter the objective row by row: the bounded answer is still optimal for
+// the objective with the factors, and differs from the one without.
+TEST(PathQp, PerRowAccelerationScaleIsOptimal) {
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> factor(0.01, 1.0);
+    for (int trial = 0; trial < 10; ++trial) {
+        PathProblem pb = random_problem(50, rng, 2.0);
+        const PathSolution plain = solve_path(pb);
+        for (int k = 0; k < 50; ++k) pb.weights.acceleration_scale.push_back(factor(rng));
+        const PathSolution s = solve_path(pb);
+        EXPECT_TRUE(s.converged) << trial;
+        const double f = objective(pb, s.path);
+        double moved = 0;
+        for (int k = 0; k < 50; ++k) {
+            EXPECT_GE(s.path[k], pb.lo[k] - 1e-12);
+            EXPECT_LE(s.path[k], pb.hi[k] + 1e-12);
+            moved = std::max(moved, std::fabs(s.path[k] - plain.path[k]));
+            for (double step : {-1e-4, 1e-4}) {
+                std::vector<double> q = s.path;
+                q[k] = std::clamp(q[k] + step, pb.lo[k], pb.hi[k]);
+                EXPECT_GE(objective(pb, q), f - 1e-9) << "trial " << trial << " k " << k;
+            }
+        }
+        EXPECT_GT(moved, 1e-3) << trial;
     }
 }
 
