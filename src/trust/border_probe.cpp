@@ -6,13 +6,26 @@
 #include <opencv2/imgproc.hpp>
 
 #include "trust/motion_trust.hpp"
+#include "warp/affine_compensator.hpp"
 
 namespace disstab {
+
+// The patches keep their sizes from frame to frame: their windows too.
+const cv::Mat& BorderProbe::window(cv::Size size) {
+    for (const auto& [s, w] : windows_)
+        if (s == size) return w;
+    windows_.emplace_back(size, cv::Mat());
+    cv::createHanningWindow(windows_.back().second, size, CV_32F);
+    return windows_.back().second;
+}
 
 BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
                                  const RigidTransform& motion) {
     BorderVerdict v;
     if (!options_.enabled) return v;
+    // The analysis frames: 8-bit luma, one size (src/stabilizer.cpp).
+    CV_Assert(prev_grey.type() == CV_8UC1 && curr_grey.type() == CV_8UC1 &&
+              prev_grey.size() == curr_grey.size());
     const cv::Size size = curr_grey.size();
     const cv::Point2d c = frame_centre(size);
     // The ring hugs the frame's edges, where a large object is least likely.
@@ -26,11 +39,15 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
                  int(std::lround(options_.ring_fraction * std::min(size.width, size.height))));
     const int w = size.width - 2 * inset, h = size.height - 2 * inset;
     if (w < 4 * t || h < 4 * t) return v;
-    const cv::Mat m(to_matrix(motion, c));
-    cv::warpAffine(prev_grey, warped_, m, size, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-    if (valid_.size() != size) valid_.create(size, CV_8U);
-    valid_.setTo(255);
-    cv::warpAffine(valid_, valid_warped_, m, size, cv::INTER_NEAREST, cv::BORDER_CONSTANT);
+    // Only the ring is warped: each patch's pixels of what cv::warpAffine
+    // (bilinear, constant border) makes of the whole previous frame, bit for
+    // bit, by the project's warp at the patch's place (src/warp/), and the
+    // patch's holes as cv::warpAffine's nearest-neighbour warp of an all-255
+    // frame has them. The whole frame's two warps were a quarter of the
+    // default's instructions at 640x480 (docs/performance.md, issue 14).
+    const cv::Matx23d m = to_matrix(motion, c);
+    cv::Matx23d inv;
+    cv::invertAffineTransform(m, inv);
     const int x0 = inset, y0 = inset, xm = inset + w / 2, ym = inset + h / 2;
     const cv::Rect patches[8] = {
         {x0, y0, w / 2, t},
@@ -42,6 +59,12 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         {x0 + w - t, y0 + t, t, h / 2 - t},
         {x0 + w - t, ym, t, h - h / 2 - t},  // right
     };
+    // Scratch for the largest patch; each patch warps into its corner.
+    const cv::Size largest(std::max(t, w - w / 2), std::max(t, h - h / 2 - t));
+    if (warped_.size() != largest) {
+        warped_.create(largest, CV_8U);
+        valid_.create(largest, CV_8U);
+    }
     shifts_.clear();
     cv::Mat a, b;
     for (const cv::Rect& r : patches) {
@@ -49,10 +72,13 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         cv::Scalar mean, dev;
         cv::meanStdDev(curr_grey(r), mean, dev);
         if (dev[0] < options_.min_stddev_grey) continue;
-        const cv::Mat valid = valid_warped_(r);
+        cv::Mat valid = valid_(cv::Rect({0, 0}, r.size()));
+        coverage_c1(size, valid, inv, r.tl());
         const int holes = r.area() - cv::countNonZero(valid);
         if (holes * 2 > r.area()) continue;
-        warped_(r).convertTo(a, CV_32F);
+        cv::Mat warped = warped_(cv::Rect({0, 0}, r.size()));
+        warp_affine_c1(prev_grey, warped, inv, r.tl(), cv::BORDER_CONSTANT, cv::Scalar(0));
+        warped.convertTo(a, CV_32F);
         if (holes > 0) a.setTo(cv::mean(a, valid), valid == 0);
         curr_grey(r).convertTo(b, CV_32F);
         // Zero mean: the window times a grey level of 170 is a bump that is
@@ -60,8 +86,7 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         // faint texture's.
         a -= cv::mean(a)[0];
         b -= cv::mean(b)[0];
-        cv::Mat win;
-        cv::createHanningWindow(win, r.size(), CV_32F);
+        const cv::Mat& win = window(r.size());
         double response = 0.0;
         // warped(p) ~ curr(p + s): the border moved by s more than the estimate says.
         const cv::Point2d s = cv::phaseCorrelate(a, b, win, &response);

@@ -11,6 +11,8 @@
 #pragma once
 
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -38,8 +40,11 @@ public:
                         const RigidTransform& motion);
 
 private:
+    const cv::Mat& window(cv::Size size);
+
     BorderProbeOptions options_;
-    cv::Mat warped_, valid_, valid_warped_;
+    std::vector<std::pair<cv::Size, cv::Mat>> windows_;  ///< Hanning windows by patch size
+    cv::Mat warped_, valid_;  ///< one patch of the warped previous frame, its coverage
     Correspondences shifts_;
 };
 

@@ -192,15 +192,22 @@ private:
 class AffineC1Body final : public cv::ParallelLoopBody {
 public:
     AffineC1Body(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& m, int mode,
-                 const cv::Scalar& border, const int* adelta, const int* bdelta)
-        : src_(src), dst_(dst), m_(m), mode_(mode), adelta_(adelta), bdelta_(bdelta) {
+                 const cv::Scalar& border, const int* adelta, const int* bdelta, int first_row)
+        : src_(src),
+          dst_(dst),
+          m_(m),
+          mode_(mode),
+          first_row_(first_row),
+          adelta_(adelta),
+          bdelta_(bdelta) {
         for (int k = 0; k < 4; ++k) cval_[k] = cv::saturate_cast<uchar>(border[k]);
     }
 
     void operator()(const cv::Range& rows) const override {
         for (int y = rows.start; y < rows.end; ++y) {
-            const int x0 = cvRound((m_(0, 1) * y + m_(0, 2)) * 1024) + 16;
-            const int y0 = cvRound((m_(1, 1) * y + m_(1, 2)) * 1024) + 16;
+            const int yo = y + first_row_;  // the row in the output frame's coordinates
+            const int x0 = cvRound((m_(0, 1) * yo + m_(0, 2)) * 1024) + 16;
+            const int y0 = cvRound((m_(1, 1) * yo + m_(1, 2)) * 1024) + 16;
             uchar* out = dst_.ptr<uchar>(y);
             int x = 0;
 #if defined(__GNUC__) && defined(__x86_64__)
@@ -303,6 +310,7 @@ private:
     cv::Mat& dst_;
     cv::Matx23d m_;
     int mode_;
+    int first_row_;
     const int *adelta_, *bdelta_;
     uchar cval_[4];
 };
@@ -324,18 +332,62 @@ void translate_plane(const cv::Mat& src, cv::Mat& dst, double tx, double ty, int
 
 void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, int border_mode,
                     const cv::Scalar& border) {
+    warp_affine_c1(src, dst, map, {0, 0}, border_mode, border);
+}
+
+void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, cv::Point origin,
+                    int border_mode, const cv::Scalar& border) {
     CV_Assert(src.type() == CV_8UC1 && dst.type() == CV_8UC1 && src.data != dst.data);
-    // Per-column terms, as warpAffine computes them; reused between calls.
+    // Per-column terms, as warpAffine computes them (at the output frame's
+    // column, so that a region gets the whole frame's pixels); reused
+    // between calls.
     thread_local std::vector<int> delta;
     delta.resize(2 * std::size_t(dst.cols));
     int* adelta = delta.data();
     int* bdelta = adelta + dst.cols;
     for (int x = 0; x < dst.cols; ++x) {
-        adelta[x] = cvRound(map(0, 0) * x * 1024);
-        bdelta[x] = cvRound(map(1, 0) * x * 1024);
+        adelta[x] = cvRound(map(0, 0) * (x + origin.x) * 1024);
+        bdelta[x] = cvRound(map(1, 0) * (x + origin.x) * 1024);
     }
-    const AffineC1Body body(src, dst, map, border_mode, border, adelta, bdelta);
+    const AffineC1Body body(src, dst, map, border_mode, border, adelta, bdelta, origin.y);
     parallel_for(cv::Range(0, dst.rows), body, std::max(1, dst.rows / 32));
+}
+
+namespace {
+
+// One row of coverage_c1: 255 where the nearest source pixel is inside.
+DISSTAB_AVX2_CLONES
+void coverage_row(const int* __restrict adelta, const int* __restrict bdelta, int x0, int y0, int n,
+                  int width, int height, uchar* __restrict out) {
+    for (int x = 0; x < n; ++x) {
+        const int sx = (x0 + adelta[x]) >> 10, sy = (y0 + bdelta[x]) >> 10;
+        out[x] = unsigned(sx) < unsigned(width) && unsigned(sy) < unsigned(height) ? 255 : 0;
+    }
+}
+
+}  // namespace
+
+void coverage_c1(cv::Size src_size, cv::Mat& dst, const cv::Matx23d& map, cv::Point origin) {
+    CV_Assert(dst.type() == CV_8UC1 && src_size.width < 32768 && src_size.height < 32768);
+    // cv::warpAffine INTER_NEAREST: coordinates in 1/1024 px (per column
+    // and per row, as for the bilinear warp), + 1/2 px, truncated; its
+    // remap's constant border gives 0 outside. (Its clamp of the
+    // coordinates to 16 bits keeps outside coordinates outside.)
+    thread_local std::vector<int> delta;
+    delta.resize(2 * std::size_t(dst.cols));
+    int* adelta = delta.data();
+    int* bdelta = adelta + dst.cols;
+    for (int x = 0; x < dst.cols; ++x) {
+        adelta[x] = cvRound(map(0, 0) * (x + origin.x) * 1024);
+        bdelta[x] = cvRound(map(1, 0) * (x + origin.x) * 1024);
+    }
+    for (int y = 0; y < dst.rows; ++y) {
+        const int yo = y + origin.y;
+        const int x0 = cvRound((map(0, 1) * yo + map(0, 2)) * 1024) + 512;
+        const int y0 = cvRound((map(1, 1) * yo + map(1, 2)) * 1024) + 512;
+        coverage_row(adelta, bdelta, x0, y0, dst.cols, src_size.width, src_size.height,
+                     dst.ptr<uchar>(y));
+    }
 }
 
 namespace {

@@ -19,6 +19,18 @@ void translate_plane(const cv::Mat& src, cv::Mat& dst, double tx, double ty, int
 void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, int border_mode,
                     const cv::Scalar& border);
 
+/// The same warp for a region of the output only: dst gets the pixels
+/// (origin.x .. origin.x + dst.cols - 1, origin.y .. origin.y + dst.rows - 1)
+/// of the whole output, bit for bit, at the cost of the region's pixels
+/// (the border check of src/trust/border_probe.hpp warps its ring only).
+void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, cv::Point origin,
+                    int border_mode, const cv::Scalar& border);
+
+/// Which pixels of that region have a source pixel: 255 where
+/// cv::warpAffine(INTER_NEAREST | WARP_INVERSE_MAP, BORDER_CONSTANT) of an
+/// all-255 plane of src_size gives 255, 0 where it gives the border.
+void coverage_c1(cv::Size src_size, cv::Mat& dst, const cv::Matx23d& map, cv::Point origin);
+
 /// dst = src shrunk by an integer factor k >= 3 (src exactly k x size),
 /// bit-identical to cv::resize(INTER_AREA), whose scalar path it replaces
 /// (about 5x fewer instructions at 1920x1080 -> 480x270). Returns false

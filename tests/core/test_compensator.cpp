@@ -123,6 +123,47 @@ TEST(Compensator, AffineC1IsBitIdenticalToWarpAffine) {
     }
 }
 
+// The border check (src/trust/border_probe.cpp) warps only its ring: a
+// region of the output must get exactly the pixels cv::warpAffine gives the
+// whole frame there (bilinear and nearest-neighbour coverage, constant
+// border), for the forward matrix the check builds (inverted as
+// cv::warpAffine inverts it), at any place and size of the region.
+TEST(Compensator, AffineC1RegionIsTheWholeWarpsPixels) {
+    cv::RNG rng(23);
+    const cv::Size sizes[] = {{320, 240}, {480, 270}, {61, 43}};
+    for (cv::Size size : sizes) {
+        cv::Mat src(size, CV_8UC1);
+        rng.fill(src, cv::RNG::UNIFORM, 0, 256);
+        const cv::Mat ones(size, CV_8UC1, cv::Scalar(255));
+        for (int trial = 0; trial < 40; ++trial) {
+            const double a = trial < 20 ? rng.uniform(-0.02, 0.02) : rng.uniform(-0.5, 0.5);
+            const double cx = 0.5 * (size.width - 1), cy = 0.5 * (size.height - 1);
+            const double tx = rng.uniform(-30.0, 30.0), ty = rng.uniform(-30.0, 30.0);
+            const cv::Matx23d m(std::cos(a), -std::sin(a),
+                                cx - std::cos(a) * cx + std::sin(a) * cy + tx, std::sin(a),
+                                std::cos(a), cy - std::sin(a) * cx - std::cos(a) * cy + ty);
+            cv::Mat expected, expected_cover;
+            cv::warpAffine(src, expected, cv::Mat(m), size, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+            cv::warpAffine(ones, expected_cover, cv::Mat(m), size, cv::INTER_NEAREST,
+                           cv::BORDER_CONSTANT);
+            cv::Matx23d inv;
+            cv::invertAffineTransform(m, inv);
+            for (int k = 0; k < 6; ++k) {
+                const int w = rng.uniform(1, size.width + 1), h = rng.uniform(1, size.height + 1);
+                const cv::Rect r(rng.uniform(0, size.width - w + 1),
+                                 rng.uniform(0, size.height - h + 1), w, h);
+                cv::Mat got(r.size(), CV_8UC1), cover(r.size(), CV_8UC1);
+                warp_affine_c1(src, got, inv, r.tl(), cv::BORDER_CONSTANT, cv::Scalar(0));
+                coverage_c1(size, cover, inv, r.tl());
+                ASSERT_EQ(cv::norm(expected(r), got, cv::NORM_INF), 0.0)
+                    << size << " trial " << trial << " region " << r;
+                ASSERT_EQ(cv::norm(expected_cover(r), cover, cv::NORM_INF), 0.0)
+                    << size << " trial " << trial << " region " << r;
+            }
+        }
+    }
+}
+
 // The analysis downscale (1080p -> 480x270 is x4) gives cv::resize's pixels.
 TEST(Compensator, AreaDownscaleIsBitIdenticalToResize) {
     cv::RNG rng(3);
