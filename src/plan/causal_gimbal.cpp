@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace disstab {
 
@@ -27,9 +28,54 @@ void CausalGimbal::retune(const StabilizerConfig& config) {
 void CausalGimbal::reset() {
     recent_.clear();
     ready_.clear();
+    offset_ = {};
+    last_correction_ = {};
+    typical_motion_px_ = 0.0;
+    motions_.clear();
+}
+
+// How far the frame's corners move between two raw paths, px (the largest
+// corner displacement: translation plus the rotation at the half-diagonal).
+double CausalGimbal::corner_motion_px(const RigidTransform& from, const RigidTransform& to) const {
+    const RigidTransform m = compose(to, inverse(from));
+    const double half_diagonal = 0.5 * std::hypot(double(size_.width), double(size_.height));
+    return std::hypot(m.dx_px, m.dy_px) + std::fabs(m.angle_rad) * half_diagonal;
 }
 
 void CausalGimbal::push(const RigidTransform& raw_path) {
+    const bool have_previous = !recent_.empty();
+    const double motion = have_previous ? corner_motion_px(recent_.back(), raw_path) : 0.0;
+    // A fast move: a frame-to-frame motion far above the typical one and a
+    // large share of the budget. No causal average can follow it (by the
+    // time it has seen the move the correction is at the budget's edge,
+    // and the output then jumps by the whole margin against the intended
+    // view), so the gimbal lets it through: the correction of the previous
+    // frame is held, and the average restarts from this frame.
+    const double margin =
+        budget_.limited ? std::min(budget_.margin_x_px, budget_.margin_y_px) : HUGE_VAL;
+    const bool fast = have_previous && options_.causal_fast_move_factor > 0 &&
+                      typical_motion_px_ > 0 &&
+                      motion > options_.causal_fast_move_factor * typical_motion_px_ &&
+                      motion > options_.causal_fast_move_budget_share * margin;
+    if (have_previous && !fast) {
+        // The typical motion: the median of the last 30 motions that were not fast.
+        motions_.push_back(motion);
+        while (motions_.size() > 30) motions_.pop_front();
+        std::vector<double> sorted(motions_.begin(), motions_.end());
+        std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2),
+                         sorted.end());
+        typical_motion_px_ = sorted[sorted.size() / 2];
+    }
+    if (fast) {
+        offset_ = last_correction_;
+        recent_.clear();
+        recent_.push_back(raw_path);
+        const RigidTransform out = within_budget(compose(offset_, raw_path), raw_path, budget_);
+        last_correction_ = compose(out, inverse(raw_path));
+        ready_.push_back(out);
+        return;
+    }
+
     const double sigma = std::max(0.5, options_.causal_sigma_frames);
     const std::size_t window = std::size_t(std::ceil(3.0 * sigma)) + 1;
     recent_.push_back(raw_path);
@@ -54,7 +100,16 @@ void CausalGimbal::push(const RigidTransform& raw_path) {
         // The line at t = 0 is mean - slope * t_mean; trend_share of the way there.
         out[i] = mean - options_.causal_trend_share * slope * t_mean;
     }
-    ready_.push_back(within_budget({out[0], out[1], out[2]}, raw_path, budget_));
+    // The correction held through a fast move fades out, so the view
+    // returns to the average's without a jump.
+    const double keep = options_.causal_offset_fade_frames > 0
+                            ? std::exp(-1.0 / options_.causal_offset_fade_frames)
+                            : 0.0;
+    offset_ = {offset_.dx_px * keep, offset_.dy_px * keep, offset_.angle_rad * keep};
+    const RigidTransform result =
+        within_budget(compose(offset_, {out[0], out[1], out[2]}), raw_path, budget_);
+    last_correction_ = compose(result, inverse(raw_path));
+    ready_.push_back(result);
 }
 
 std::optional<RigidTransform> CausalGimbal::pop_smoothed() {

@@ -10,6 +10,15 @@
 // (within_budget()): where the lag would leave the budget the output
 // follows its edge, the virtual gimbal hitting its stop.
 //
+// A fast move (a whip pan, a sudden yaw: a frame-to-frame corner motion
+// over causal_fast_move_factor times the median of the last 30 and over
+// half the budget's margin) is let through with the previous frame's
+// correction held, and the average restarts from it; the held correction
+// then fades. No causal average can follow such a move: lagging, it hits
+// the budget's edge and the view jumps by the whole margin against the
+// intended one (whip-pan: 4.70 px true jitter, above the input's 2.88;
+// with the rule 1.49, and no other profile changes, seeds 1-8).
+//
 // Measured on the true paths of every disstab-shake profile
 // (docs/smoothing.md): sigma 30 frames and trend_share 0.3 beat vid.stab's
 // two-pass true jitter by 1.36-1.71x on all but the pan profile, where no
@@ -40,12 +49,18 @@ public:
     void retune(const StabilizerConfig& config) override;
 
 private:
+    double corner_motion_px(const RigidTransform& from, const RigidTransform& to) const;
+
     PlannerOptions options_;
     double crop_budget_;
     cv::Size size_;
     CropBudget budget_;
     std::deque<RigidTransform> recent_;  ///< the last 3 sigma raw paths, newest last
     std::deque<RigidTransform> ready_;
+    RigidTransform offset_;           ///< correction held from a fast move, fading
+    RigidTransform last_correction_;  ///< of the last output
+    std::deque<double> motions_;      ///< the last frame-to-frame corner motions, px
+    double typical_motion_px_ = 0.0;  ///< their median
 };
 
 }  // namespace disstab

@@ -284,6 +284,62 @@ TEST(CausalGimbal, RemovesMostHandheldShakeInsideTheBudget) {
     EXPECT_LT(true_jitter(out, poses, intended), 0.3 * input);
 }
 
+// A whip pan (24 px/frame for 16 frames) under mild shake: the causal
+// gimbal cannot follow it, and clamped at the budget's edge its output
+// jumps by the whole margin against the intended view (on this path it
+// keeps 0.97 of the input's true jitter; 1.6x on bench/smoother-tradeoff's
+// shorter whip-pan clip). Letting the fast move through with the
+// correction held leaves 0.38 of it here; the same shake without the
+// whip, and strong shake, never trigger it (the output is bit for bit the
+// gimbal's without the fast-move rule).
+TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
+    synth::ShakeProfile mild;
+    mild.jitter_px = 2.0;
+    mild.jitter_deg = 0.25;
+    mild.correlation_frames = 2.0;
+    mild.seed = 515;
+    synth::ShakeProfile whip = mild;
+    whip.whip_start_frame = 80;
+    whip.whip_px_per_frame = {24.0, 2.0};
+    whip.whip_frames = 16;
+    whip.whip_ramp_frames = 3;
+    synth::ShakeProfile strong = mild;
+    strong.jitter_px = 10.0;
+    strong.jitter_deg = 1.5;
+    strong.pan_px_per_frame = {0.5, 0.0};
+    const int n = 240;
+    auto plan = [&](const std::vector<RigidTransform>& raw, double factor) {
+        StabilizerConfig c = planner_config(0, 0.08);
+        c.planner.causal_fast_move_factor = factor;
+        auto s = make_smoother(c);
+        return run(*s, raw);
+    };
+    const double factor = PlannerOptions{}.causal_fast_move_factor;
+    ASSERT_GT(factor, 0);
+    {
+        const auto poses = synth::camera_path(whip, n);
+        const auto intended = synth::intended_path(whip, n);
+        const auto raw = raw_path(poses);
+        const auto out = plan(raw, factor);
+        const CropBudget budget = CropBudget::for_frame(0.08, kSize);
+        for (std::size_t i = 0; i < out.size(); ++i)
+            EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << "frame " << i;
+        const double input = true_jitter(raw, poses, intended);
+        const double with = true_jitter(out, poses, intended);
+        const double without = true_jitter(plan(raw, 0.0), poses, intended);
+        EXPECT_LT(with, 0.5 * input) << with << " " << without << " " << input;
+        EXPECT_LT(with, 0.5 * without) << with << " " << without << " " << input;
+    }
+    for (const auto& profile : {mild, strong}) {
+        const auto raw = raw_path(synth::camera_path(profile, n));
+        const auto with = plan(raw, factor), without = plan(raw, 0.0);
+        for (std::size_t i = 0; i < raw.size(); ++i) {
+            EXPECT_EQ(with[i].dx_px, without[i].dx_px) << "frame " << i;
+            EXPECT_EQ(with[i].angle_rad, without[i].angle_rad) << "frame " << i;
+        }
+    }
+}
+
 TEST(ConstrainedPlanner, ResetForgetsThePath) {
     auto s = make_smoother(planner_config(5, 0.08));
     run(*s, std::vector<RigidTransform>(20, RigidTransform{50, 0, 0}));
