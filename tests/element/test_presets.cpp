@@ -94,7 +94,7 @@ GST_END_TEST;
 // Latency follows the preset: live holds nothing back, the others hold
 // their look-ahead.
 GST_START_TEST(test_presets_lookahead) {
-    const guint expected[] = {0, 10, 15};
+    const guint expected[] = {0, 15, 30};
     for (guint i = 0; i < G_N_ELEMENTS(kPresets); ++i) {
         GstElement* e = gst_element_factory_make("disstab", nullptr);
         fail_unless(gst_preset_load_preset(GST_PRESET(e), kPresets[i]));
