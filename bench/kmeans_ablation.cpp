@@ -3,7 +3,7 @@
 // baselines, on synthetic shaky sequences with independently moving objects;
 // and the product's rule on the two DIS flows.
 //
-//   build/bench/kmeans-ablation [frames]
+//   build/bench/kmeans-ablation [frames] [only]   (only: the variants whose name contains it)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -83,6 +83,7 @@ Errors run(const Sequence& seq, const Variant& v, int frames) {
 
 int main(int argc, char** argv) {
     const int frames = argc > 1 ? std::atoi(argv[1]) : 60;
+    const std::string only = argc > 2 ? argv[2] : "";
     const Variant variants[] = {
         {"kmeans: PCA gap, cluster by support, robust fit [product]",
          FlowAggregation::LargestCluster, GapReference::PrincipalAxes, true, true},
@@ -121,6 +122,7 @@ int main(int argc, char** argv) {
             "|\n");
         std::printf("|---|---|---|---|---|---|\n");
         for (const auto& v : variants) {
+            if (!only.empty() && std::string(v.name).find(only) == std::string::npos) continue;
             const Errors e = run(s, v, frames);
             const bool clustered = v.aggregation == FlowAggregation::LargestCluster;
             std::printf("| %s | %.3f | %.3f | %.4f | %.4f | %s |\n", v.name, e.rms_t, e.max_t,

@@ -2,9 +2,10 @@
 // 71-72): every method on synthetic sequences with known shake, errors
 // against ground truth per frame, and time per frame.
 //
-//   build/bench/method-accuracy [frames] [csv-dir]
+//   build/bench/method-accuracy [frames] [csv-dir|-] [only]
 // prints the markdown table; with csv-dir, writes one CSV of per-frame
-// errors per sequence for bench/plot_accuracy.py.
+// errors per sequence for bench/plot_accuracy.py; with only, runs the
+// methods whose name contains it.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -46,9 +47,11 @@ double vector_angle_deg(const RigidTransform& e, const RigidTransform& t) {
 
 int main(int argc, char** argv) {
     const int frames = argc > 1 ? std::atoi(argv[1]) : 60;
-    const std::string csv_dir = argc > 2 ? argv[2] : "";
+    std::string csv_dir = argc > 2 ? argv[2] : "";
+    if (csv_dir == "-") csv_dir.clear();
+    const std::string only = argc > 3 ? argv[3] : "";
     cv::setNumThreads(1);
-    const Method methods[] = {
+    const Method all_methods[] = {
         {"kmeans", MethodKind::KMeans},
         {"kmeans (flow=dis)", MethodKind::KMeans, DenseFlowKind::DIS},
         {"kmeans (flow=dis-fine)", MethodKind::KMeans, DenseFlowKind::DISFine},
@@ -56,6 +59,10 @@ int main(int argc, char** argv) {
         {"phase", MethodKind::Phase},
         {"harris", MethodKind::Harris},
         {"anisotropy", MethodKind::Anisotropy}};
+    std::vector<Method> methods;
+    for (const Method& m : all_methods)
+        if (only.empty() || std::string(m.name).find(only) != std::string::npos)
+            methods.push_back(m);
     const auto& sequences = bench::accuracy_sequences();
     const cv::Size size(640, 480);
     std::printf(
