@@ -270,6 +270,8 @@ bool planner_option(PlannerOptions& o, const std::string& key, double v) {
         o.fit_frames = int(v);
     else if (key == "causal_sigma_frames")
         o.causal_sigma_frames = v;
+    else if (key == "plan_budget_slack")
+        o.plan_budget_slack = v;
     else if (key == "causal_trend_share")
         o.causal_trend_share = v;
     else if (key == "causal_fast_move_factor")
@@ -430,8 +432,10 @@ int main(int argc, char** argv) {
         "disstab-metrics computes them (corner high-pass / low-pass of D_t, +-15 frames); "
         "crop: the share of the frame (linear) a fixed crop keeps so that no frame shows a "
         "border, rotation at the corners included; acceleration: RMS over frames of the "
-        "second difference of what the output shows (frame corners), over the input's.\n\n",
-        frames, size.width, size.height, fps, static_cast<unsigned long long>(seed));
+        "second difference of what the output shows (frame corners), over the input's. Every "
+        "smoother is held to a crop budget of %g (%s; the Gaussian references are not).\n\n",
+        frames, size.width, size.height, fps, static_cast<unsigned long long>(seed), crop_budget,
+        crop_budget == recommended.border.crop_budget ? "the element's default" : "--crop-budget");
 
     // Summary: one row per setting.
     std::printf("| planner | latency (frames) |");

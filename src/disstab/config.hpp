@@ -307,6 +307,9 @@ struct PlannerOptions {
     /// may turn into a pan at a point instead of rounding it. 0: pure L2.
     double acceleration_huber_px = 0.024;
     int huber_iterations = 8;  ///< reweighted solves for the Huber penalty
+    /// The window plan's bounds are the crop budget times this (>= 1); its
+    /// path is then clamped into the budget itself (window_plan.cpp).
+    double plan_budget_slack = 2.0;
     /// Share of the budget's margin the rotation may use; the translation
     /// gets what the planned rotation leaves.
     double angle_share = 0.9;

@@ -65,12 +65,22 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
         return s.path;
     };
 
+    // The plan's bounds are the budget widened by plan_budget_slack, and
+    // its result is then clamped into the budget itself (below). Where the
+    // budget binds (strong shake), hard bounds in the plan bend the path
+    // over the frames around each contact to meet them smoothly, and that
+    // bend is shake to a viewer; planned with room and clamped, the path
+    // deviates only on the frames that would leave the budget (strong-shake
+    // at 15 frames of look-ahead: 3.83 -> 3.29 px true jitter at slack 2,
+    // two-pass 3.36 -> 2.10; no change where the budget does not bind).
+    const double slack = std::max(1.0, options.plan_budget_slack);
+
     // The angle: within its share of the budget around the raw angle.
     const double max_angle =
         budget.limited ? std::clamp(options.angle_share, 0.0, 1.0) * budget.max_angle_rad()
                        : HUGE_VAL;
     for (std::size_t k = 0; k < n; ++k) {
-        const double half = max_angle * keep[k];
+        const double half = max_angle * keep[k] * slack;
         pb.ref[k] = raw[k].angle_rad;
         pb.lo[k] = raw[k].angle_rad - half;
         pb.hi[k] = raw[k].angle_rad + half;
@@ -90,7 +100,7 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
             const double a = angle[k] - raw[k].angle_rad;
             const double c = component == 1 ? centre[k].x : centre[k].y;
             const double room =
-                (component == 1 ? budget.room_x_px(a) : budget.room_y_px(a)) * keep[k];
+                (component == 1 ? budget.room_x_px(a) : budget.room_y_px(a)) * keep[k] * slack;
             pb.ref[k] = c;
             pb.lo[k] = c - room;
             pb.hi[k] = c + room;
@@ -100,8 +110,7 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
     }
     for (std::size_t k = 0; k < n; ++k) {
         out[k].angle_rad = angle[k];
-        out[k] =
-            within_budget(out[k], raw[k], budget);  // rounding only: the bounds already hold it
+        out[k] = within_budget(out[k], raw[k], budget);
     }
     return out;
 }

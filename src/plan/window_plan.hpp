@@ -28,7 +28,9 @@ PathWeights path_weights(const PlannerOptions& options);
 /// predicted), keep[k] in (0, 1] the share of the budget frame k may use
 /// (predicted frames get less: their raw path is a guess). warm (optional,
 /// updated): the previous plans per component, aligned with raw[0].
-/// Every returned frame's correction is inside `budget` scaled by keep[k].
+/// The plan works inside `budget` scaled by keep[k] and by
+/// options.plan_budget_slack; every returned frame's correction is then
+/// clamped into `budget` itself.
 std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
                                         const std::vector<double>& keep, const PlanHistory& history,
                                         const PlannerOptions& options, const CropBudget& budget,
