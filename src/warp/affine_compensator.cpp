@@ -335,20 +335,31 @@ void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, in
     warp_affine_c1(src, dst, map, {0, 0}, border_mode, border);
 }
 
-void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, cv::Point origin,
-                    int border_mode, const cv::Scalar& border) {
-    CV_Assert(src.type() == CV_8UC1 && dst.type() == CV_8UC1 && src.data != dst.data);
-    // Per-column terms, as warpAffine computes them (at the output frame's
-    // column, so that a region gets the whole frame's pixels); reused
-    // between calls.
+namespace {
+
+// The per-column terms of an affine warp in 1/1024 px, as cv::warpAffine
+// computes them (at the output frame's column, so that a region gets the
+// whole frame's pixels): cols x terms then cols y terms, in a buffer of
+// this thread reused between calls.
+int* column_deltas(const cv::Matx23d& map, cv::Point origin, int cols) {
     thread_local std::vector<int> delta;
-    delta.resize(2 * std::size_t(dst.cols));
+    delta.resize(2 * std::size_t(cols));
     int* adelta = delta.data();
-    int* bdelta = adelta + dst.cols;
-    for (int x = 0; x < dst.cols; ++x) {
+    int* bdelta = adelta + cols;
+    for (int x = 0; x < cols; ++x) {
         adelta[x] = cvRound(map(0, 0) * (x + origin.x) * 1024);
         bdelta[x] = cvRound(map(1, 0) * (x + origin.x) * 1024);
     }
+    return adelta;
+}
+
+}  // namespace
+
+void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, cv::Point origin,
+                    int border_mode, const cv::Scalar& border) {
+    CV_Assert(src.type() == CV_8UC1 && dst.type() == CV_8UC1 && src.data != dst.data);
+    int* adelta = column_deltas(map, origin, dst.cols);
+    int* bdelta = adelta + dst.cols;
     const AffineC1Body body(src, dst, map, border_mode, border, adelta, bdelta, origin.y);
     parallel_for(cv::Range(0, dst.rows), body, std::max(1, dst.rows / 32));
 }
@@ -373,14 +384,8 @@ void coverage_c1(cv::Size src_size, cv::Mat& dst, const cv::Matx23d& map, cv::Po
     // and per row, as for the bilinear warp), + 1/2 px, truncated; its
     // remap's constant border gives 0 outside. (Its clamp of the
     // coordinates to 16 bits keeps outside coordinates outside.)
-    thread_local std::vector<int> delta;
-    delta.resize(2 * std::size_t(dst.cols));
-    int* adelta = delta.data();
+    int* adelta = column_deltas(map, origin, dst.cols);
     int* bdelta = adelta + dst.cols;
-    for (int x = 0; x < dst.cols; ++x) {
-        adelta[x] = cvRound(map(0, 0) * (x + origin.x) * 1024);
-        bdelta[x] = cvRound(map(1, 0) * (x + origin.x) * 1024);
-    }
     for (int y = 0; y < dst.rows; ++y) {
         const int yo = y + origin.y;
         const int x0 = cvRound((map(0, 1) * yo + map(0, 2)) * 1024) + 512;
