@@ -9,6 +9,7 @@ core_sources = files(
   'trust/border_and_consistency_check.cpp',
   'stabilizer.cpp',
   'frame/luma_source.cpp',
+  'frame/noise_level.cpp',
   'estimators/rigid_fit.cpp',
   'estimators/gap_statistic.cpp',
   'estimators/kmeans_2d.cpp',

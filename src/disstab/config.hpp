@@ -166,6 +166,16 @@ struct KMeansFlowOptions {
     double inlier_threshold_px = 1.0;
     double min_texture = 4.0;  ///< minimum eigenvalue of the structure tensor (grey levels^2)
     int min_support = 12;      ///< fewer textured samples than this: no estimate
+    /// A weakly textured frame (sky, snow, a plain wall at low contrast):
+    /// fewer than weak_frame_samples grid points pass min_texture. Its gate
+    /// is then weak_texture_noise_ratio x the frame's noise variance (its
+    /// sigma by Immerkaer's estimate, src/frame/noise_level.hpp), at least
+    /// min_texture_floor: texture the noise alone does not make (a pure
+    /// noise frame's largest eigenvalue is 0.4 sigma^2), where min_texture
+    /// alone kept nothing at contrast 0.15 (docs/methods.md). 0: no fallback.
+    int weak_frame_samples = 48;
+    double weak_texture_noise_ratio = 1.0;
+    double min_texture_floor = 0.25;  ///< (grey levels / px)^2
     /// The previous frame moved by the estimate correlates with the current
     /// one (NCC) at least this much, or the confidence is scaled by
     /// ncc / this: unrelated frames are not trusted. 0: no check.

@@ -8,6 +8,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "estimators/gap_statistic.hpp"
+#include "frame/noise_level.hpp"
 
 namespace disstab {
 
@@ -70,20 +71,42 @@ float min_eigen_5x5(const cv::Mat& img, int x, int y) {
 // directions (minimum eigenvalue of the structure tensor): in flat areas
 // Farneback's polynomial fit has nothing to hold on to and returns vectors
 // pulled towards zero, which would bias the motion towards "no motion".
+// A fixed gate is a fixed contrast, though: a plain wall, sky or snow at a
+// sixth of the contrast passes it nowhere, yet its texture is well above
+// the sensor noise's, and its flow is as good as any (0.06 px RMS at
+// contrast 0.15, docs/methods.md). A frame where too few points pass is
+// gated against its own noise instead.
 void KMeansFlowEstimator::sample_flow(const cv::Mat& prev_grey) {
     // cornerMinEigenVal's units: the mean squared gradient in units of
     // (255 grey levels / 2 px)^2. Convert min_texture, given in
     // (grey levels / px)^2, to those units.
-    const float threshold = float(options_.min_texture * std::pow(2.0 / 255.0, 2));
+    const double to_eigen_units = std::pow(2.0 / 255.0, 2);
+    float threshold = float(options_.min_texture * to_eigen_units);
 
-    samples_.clear();
     const int step = std::max(1, options_.grid_step_px);
     // The 5x5 block of 3x3 derivatives needs 3 px around each sample.
     const int border = std::max(3, options_.border_px);
+    grid_texture_.clear();
+    int passing = 0;
+    for (int y = border; y < prev_grey.rows - border; y += step)
+        for (int x = border; x < prev_grey.cols - border; x += step) {
+            const float e = min_eigen_5x5(prev_grey, x, y);
+            grid_texture_.push_back(e);
+            if (e >= threshold) ++passing;
+        }
+    if (passing < options_.weak_frame_samples && options_.weak_texture_noise_ratio > 0) {
+        const double sigma = noise_sigma_grey(prev_grey);
+        const double gate =
+            std::max(options_.min_texture_floor, options_.weak_texture_noise_ratio * sigma * sigma);
+        threshold = std::min(threshold, float(gate * to_eigen_units));
+    }
+
+    samples_.clear();
+    std::size_t k = 0;
     for (int y = border; y < prev_grey.rows - border; y += step) {
         const cv::Point2f* f = flow_.ptr<cv::Point2f>(y);
         for (int x = border; x < prev_grey.cols - border; x += step) {
-            if (!(min_eigen_5x5(prev_grey, x, y) >= threshold)) continue;
+            if (!(grid_texture_[k++] >= threshold)) continue;
             if (!std::isfinite(f[x].x) || !std::isfinite(f[x].y)) continue;
             samples_.points.emplace_back(x, y);
             samples_.flows.emplace_back(f[x].x, f[x].y);

@@ -45,6 +45,7 @@ private:
     cv::Ptr<cv::DISOpticalFlow> dis_;  ///< flow=dis and dis-fine only
     cv::Size dis_size_;                ///< the frame size dis_ last ran on
     cv::Mat flow_, texture_;           // reused between frames: no per-frame allocation
+    std::vector<float> grid_texture_;  // sample_flow: each grid point's min eigenvalue
     Correspondences samples_;
     cv::Mat compensated_, gap_data_, labels_;
     std::vector<int> inliers_;  // largest_cluster: the samples a cluster's motion explains

@@ -121,8 +121,19 @@ TEST(HardScenes, WeakTextureIsNeverShakierThanTheInput) {
         // What finds the texture measures it well (0.08-0.09 px); what
         // does not (kmeans, block: confidence under the threshold) holds
         // and eases the correction to zero: exactly the input.
-        if (r.reduction > 1.05) EXPECT_LE(r.motion_rms_px, 0.3) << name(m);
+        if (r.reduction > 1.05) {
+            EXPECT_LE(r.motion_rms_px, 0.3) << name(m);
+        }
     }
+}
+
+// The default method measures weak texture against its noise (it used to
+// find no texture there, hold, and leave the input's shake: 4.03 px RMS,
+// 1.00x): the camera to a tenth of a pixel, as phase, harris, anisotropy.
+TEST(HardScenes, KMeansFollowsTheCameraOnWeakTexture) {
+    const Outcome r = run_and_print(MethodKind::KMeans, weak_texture(), "weak-texture");
+    EXPECT_LE(r.motion_rms_px, 0.3);
+    EXPECT_GE(r.reduction, 4.0);
 }
 
 // No bound on the motion error here: a half-frame shutter puts the image's

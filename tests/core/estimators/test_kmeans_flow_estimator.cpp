@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "../hard_scene_frames.hpp"
 #include "disstab/stabilizer.hpp"
 #include "estimator_cases.hpp"
 #include "estimators/kmeans_flow_estimator.hpp"
@@ -105,4 +106,65 @@ TEST(KMeansFlow, DisFineAsAccurateAsFarnebackWithALargeObject) {
                 dis_fine, dis);
     EXPECT_LE(dis_fine, farneback + 0.05);
     EXPECT_LT(dis_fine, dis);
+}
+
+namespace {
+
+struct WeakTextureRun {
+    double rms_px = 0.0;  ///< every frame; a frame without an estimate counts as motion 0
+    int estimated = 0, pairs = 0;
+};
+
+// The weak-texture profile of issue 12 (contrast 0.15, sensor noise 2 grey
+// levels, 3 px shake) at 640x480, estimated at the element's analysis size
+// (320x240, area-averaged), errors in full-resolution pixels.
+WeakTextureRun weak_texture_run(double contrast, double noise_grey) {
+    HardScene s = weak_texture();
+    s.contrast = contrast;
+    s.noise_grey = noise_grey;
+    s.frames = 25;
+    std::vector<RigidTransform> poses;
+    const std::vector<cv::Mat> frames = render_hard_scene(s, cv::Size(640, 480), poses);
+    KMeansFlowEstimator est{KMeansFlowOptions{}};
+    cv::Mat prev, curr;
+    WeakTextureRun out;
+    double err2 = 0.0;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        cv::resize(frames[i], curr, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+        if (i > 0) {
+            const MotionEstimate e = est.estimate(prev, curr);
+            const RigidTransform truth = synth::motion_between(poses[i - 1], poses[i]);
+            err2 += std::pow(2 * e.motion.dx_px - truth.dx_px, 2) +
+                    std::pow(2 * e.motion.dy_px - truth.dy_px, 2);
+            out.estimated += e.ok ? 1 : 0;
+            ++out.pairs;
+        }
+        cv::swap(prev, curr);
+    }
+    out.rms_px = std::sqrt(err2 / std::max(1, out.pairs));
+    return out;
+}
+
+}  // namespace
+
+// A plain wall, sky or snow: the texture is a sixth of the usual contrast
+// under 2 grey levels of noise, and passes the fixed texture gate nowhere
+// (no estimate in any frame: 4.0 px RMS, the shake itself). Gated against
+// the frame's own noise it is measured to under 0.1 px (0.06 when written).
+TEST(KMeansFlow, WeakTextureIsMeasuredAgainstItsNoise) {
+    const WeakTextureRun r = weak_texture_run(0.15, 2.0);
+    std::printf("weak texture: %.3f px RMS, %d of %d pairs estimated\n", r.rms_px, r.estimated,
+                r.pairs);
+    EXPECT_EQ(r.estimated, r.pairs);
+    EXPECT_LT(r.rms_px, 0.15);
+}
+
+// ...but noise is not texture: a plain frame under the same noise, or four
+// times as much, gives no estimate in any frame (a noise frame's largest
+// eigenvalue is 0.4 sigma^2, the weak frame's gate 1.0 sigma^2).
+TEST(KMeansFlow, NoiseAloneIsNotTexture) {
+    for (double noise : {2.0, 8.0}) {
+        const WeakTextureRun r = weak_texture_run(0.0, noise);
+        EXPECT_EQ(r.estimated, 0) << "noise " << noise;
+    }
 }
