@@ -7,6 +7,10 @@ bench_kmeans = executable('bench-kmeans', 'bench_kmeans.cpp',
 kmeans_ablation = executable('kmeans-ablation', 'kmeans_ablation.cpp',
   dependencies : [disstab_core_dep], implicit_include_directories : false)
 
+kmeans_hard_scenes = executable('kmeans-hard-scenes', 'kmeans_hard_scenes.cpp',
+  include_directories : include_directories('../tests/core'),
+  dependencies : [disstab_core_dep], implicit_include_directories : false)
+
 benchmark('kmeans-core-fps', bench_kmeans, args : ['120'], timeout : 600)
 benchmark('kmeans-ablation', kmeans_ablation, args : ['60'], timeout : 600)
 
