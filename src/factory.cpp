@@ -102,8 +102,16 @@ std::unique_ptr<TrajectorySmoother> make_unbudgeted(const StabilizerConfig& conf
 // The planner holds the crop budget itself; kalman and moving-average are
 // clamped into it (plan/budget_clamp.hpp); none corrects nothing.
 std::unique_ptr<TrajectorySmoother> make_smoother(const StabilizerConfig& config) {
-    if (config.smoother == SmootherKind::Planner && config.lookahead_frames <= 0)
-        return std::make_unique<CausalGimbal>(config.planner, config.border.crop_budget);
+    // Below 10 frames of look-ahead the gimbal, its averages seeing the
+    // look-ahead too, is steadier than the window plan on every generated
+    // profile but pan (at 5 frames: handheld-walk 0.63 against 1.39 px true
+    // jitter, strong-shake 2.89 against 4.92; pan 2.42 against 0.88), and
+    // steadier than the causal gimbal on all of them (docs/smoothing.md).
+    constexpr int kWindowPlanFromLookahead = 10;
+    if (config.smoother == SmootherKind::Planner &&
+        config.lookahead_frames < kWindowPlanFromLookahead)
+        return std::make_unique<CausalGimbal>(config.planner, config.border.crop_budget,
+                                              std::max(0, config.lookahead_frames));
     if (config.smoother == SmootherKind::Planner)
         return std::make_unique<ConstrainedPlanner>(config.planner, config.border.crop_budget,
                                                     std::max(0, config.lookahead_frames));

@@ -7,10 +7,11 @@
 
 namespace disstab {
 
-CausalGimbal::CausalGimbal(const PlannerOptions& options, double crop_budget)
-    : options_(options), crop_budget_(crop_budget) {
+CausalGimbal::CausalGimbal(const PlannerOptions& options, double crop_budget, int lookahead_frames)
+    : options_(options), crop_budget_(crop_budget), lookahead_(lookahead_frames) {
     if (!(options_.causal_sigma_frames > 0))
         throw std::invalid_argument("causal sigma must be positive");
+    if (lookahead_ < 0) throw std::invalid_argument("look-ahead must not be negative");
 }
 
 void CausalGimbal::set_frame_size(cv::Size size) {
@@ -27,6 +28,8 @@ void CausalGimbal::retune(const StabilizerConfig& config) {
 
 void CausalGimbal::reset() {
     recent_.clear();
+    fast_.clear();
+    next_ = 0;
     ready_.clear();
     offset_ = {};
     last_correction_ = {};
@@ -66,10 +69,24 @@ void CausalGimbal::push(const RigidTransform& raw_path) {
                          sorted.end());
         typical_motion_px_ = sorted[sorted.size() / 2];
     }
-    if (fast) {
+    recent_.push_back(raw_path);
+    fast_.push_back(fast);
+    if (recent_.size() - next_ > std::size_t(lookahead_)) commit_next();
+}
+
+void CausalGimbal::drain() {
+    while (next_ < recent_.size()) commit_next();
+}
+
+// The output of frame recent_[next_]: from the raw paths up to 3 sigma
+// before it and the look-ahead frames after it.
+void CausalGimbal::commit_next() {
+    const RigidTransform raw_path = recent_[next_];
+    if (fast_[next_]) {
         offset_ = last_correction_;
-        recent_.clear();
-        recent_.push_back(raw_path);
+        recent_.erase(recent_.begin(), recent_.begin() + std::ptrdiff_t(next_));
+        fast_.erase(fast_.begin(), fast_.begin() + std::ptrdiff_t(next_));
+        next_ = 1;
         const RigidTransform out = within_budget(compose(offset_, raw_path), raw_path, budget_);
         last_correction_ = compose(out, inverse(raw_path));
         ready_.push_back(out);
@@ -77,16 +94,19 @@ void CausalGimbal::push(const RigidTransform& raw_path) {
     }
 
     const double sigma = std::max(0.5, options_.causal_sigma_frames);
-    const std::size_t window = std::size_t(std::ceil(3.0 * sigma)) + 1;
-    recent_.push_back(raw_path);
-    while (recent_.size() > window) recent_.pop_front();
-    // Weighted sums over d = 0 (now) .. back, time t = -d.
+    const std::size_t past = std::size_t(std::ceil(3.0 * sigma));
+    while (next_ > past) {
+        recent_.pop_front();
+        fast_.pop_front();
+        --next_;
+    }
+    // Weighted sums over the frames, newest first, at time t (frames after
+    // the one to output, negative before it).
     double sw = 0, st = 0, stt = 0, sv[3] = {0, 0, 0}, stv[3] = {0, 0, 0};
-    const std::size_t n = recent_.size();
-    for (std::size_t d = 0; d < n; ++d) {
-        const RigidTransform& r = recent_[n - 1 - d];
-        const double w = std::exp(-double(d * d) / (2.0 * sigma * sigma));
-        const double t = -double(d);
+    for (std::size_t k = recent_.size(); k-- > 0;) {
+        const RigidTransform& r = recent_[k];
+        const double t = double(k) - double(next_);
+        const double w = std::exp(-(t * t) / (2.0 * sigma * sigma));
         const double v[3] = {r.dx_px, r.dy_px, r.angle_rad};
         sw += w, st += w * t, stt += w * t * t;
         for (int i = 0; i < 3; ++i) sv[i] += w * v[i], stv[i] += w * t * v[i];
@@ -110,6 +130,7 @@ void CausalGimbal::push(const RigidTransform& raw_path) {
         within_budget(compose(offset_, {out[0], out[1], out[2]}), raw_path, budget_);
     last_correction_ = compose(result, inverse(raw_path));
     ready_.push_back(result);
+    ++next_;
 }
 
 std::optional<RigidTransform> CausalGimbal::pop_smoothed() {

@@ -1,4 +1,6 @@
-// smoother=planner lookahead=0: the causal plan. Each component (x, y,
+// smoother=planner lookahead=0: the causal plan; with lookahead 1-9 the
+// same plan whose averages also see the next L frames (weights
+// exp(-t^2 / 2 sigma^2) on both sides), L frames late. Each component (x, y,
 // angle) of the output path is a blend of two one-sided Gaussian estimates
 // over the last 3 sigma raw frames (weights exp(-d^2 / 2 sigma^2), d frames
 // back): the weighted mean, steady but trailing a pan by about 0.8 sigma
@@ -38,24 +40,32 @@ namespace disstab {
 class CausalGimbal final : public TrajectorySmoother {
 public:
     /// crop_budget: fraction of the frame (CropBudget); <= 0: unlimited.
-    CausalGimbal(const PlannerOptions& options, double crop_budget);
+    /// lookahead_frames: frames after the output one that its averages
+    /// also see (0: causal).
+    CausalGimbal(const PlannerOptions& options, double crop_budget, int lookahead_frames = 0);
 
-    int lookahead_frames() const override { return 0; }
+    int lookahead_frames() const override { return lookahead_; }
     void set_frame_size(cv::Size size) override;
     void push(const RigidTransform& raw_path) override;
     std::optional<RigidTransform> pop_smoothed() override;
-    void drain() override {}
+    void drain() override;
     void reset() override;
     void retune(const StabilizerConfig& config) override;
 
 private:
+    void commit_next();
     double corner_motion_px(const RigidTransform& from, const RigidTransform& to) const;
 
     PlannerOptions options_;
     double crop_budget_;
     cv::Size size_;
     CropBudget budget_;
-    std::deque<RigidTransform> recent_;  ///< the last 3 sigma raw paths, newest last
+    int lookahead_;
+    /// raw paths: up to 3 sigma before the next frame to output, it, and the
+    /// look-ahead after it (newest last); whether each came as a fast move
+    std::deque<RigidTransform> recent_;
+    std::deque<bool> fast_;
+    std::size_t next_ = 0;  ///< index in recent_ of the next frame to output
     std::deque<RigidTransform> ready_;
     RigidTransform offset_;           ///< correction held from a fast move, fading
     RigidTransform last_correction_;  ///< of the last output

@@ -7,8 +7,8 @@
 // data, so the path stays smooth across commits, as the outputs of a
 // fixed-lag smoother do.
 //
-// The factory builds it for lookahead > 0 only (lookahead 0 is the
-// CausalGimbal, causal_gimbal.hpp). With lookahead 0 the plan would cover
+// The factory builds it for lookahead >= 10 only (below, the CausalGimbal
+// with its look-ahead is steadier, causal_gimbal.hpp, factory.cpp). With lookahead 0 the plan would cover
 // the current frame and the predicted ones (a straight line fitted to the
 // last fit_frames raw frames, allowed a share of the budget); measured, it
 // stayed far shakier than the gimbal (docs/smoothing.md).

@@ -340,6 +340,31 @@ TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
     }
 }
 
+// Below 10 frames of look-ahead smoother=planner is the gimbal with its
+// averages seeing the look-ahead: it holds exactly L frames back, gives
+// every frame out at the end of the stream, keeps every correction inside
+// the budget, and is steadier than the causal gimbal on handheld shake.
+TEST(CausalGimbal, LookaheadHoldsItsFramesAndIsSteadier) {
+    const synth::ShakeProfile p = handheld();
+    const auto poses = synth::camera_path(p, 300);
+    const auto intended = synth::intended_path(p, 300);
+    const auto raw = raw_path(poses);
+    const CropBudget budget = CropBudget::for_frame(0.08, kSize);
+    auto causal = make_smoother(planner_config(0, 0.08));
+    const double causal_jitter = true_jitter(run(*causal, raw), poses, intended);
+    for (int l : {3, 5, 9}) {
+        auto s = make_smoother(planner_config(l, 0.08));
+        EXPECT_EQ(s->lookahead_frames(), l);
+        int held = 0;
+        const auto out = run(*s, raw, &held);
+        EXPECT_EQ(held, l);
+        ASSERT_EQ(out.size(), raw.size());
+        for (std::size_t i = 0; i < out.size(); ++i)
+            EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << "frame " << i;
+        EXPECT_LT(true_jitter(out, poses, intended), 0.9 * causal_jitter) << "L " << l;
+    }
+}
+
 TEST(ConstrainedPlanner, ResetForgetsThePath) {
     auto s = make_smoother(planner_config(5, 0.08));
     run(*s, std::vector<RigidTransform>(20, RigidTransform{50, 0, 0}));
