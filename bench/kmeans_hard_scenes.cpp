@@ -57,7 +57,8 @@ int main(int argc, char** argv) {
                 const RigidTransform t0 = synth::motion_between(poses[i - 2], poses[i - 1]);
                 const double cx = t.dx_px - 0.5 * s.shutter * (t.dx_px - t0.dx_px);
                 const double cy = t.dy_px - 0.5 * s.shutter * (t.dy_px - t0.dy_px);
-                blur2 += std::pow(2 * r.motion.dx_px - cx, 2) + std::pow(2 * r.motion.dy_px - cy, 2);
+                blur2 +=
+                    std::pow(2 * r.motion.dx_px - cx, 2) + std::pow(2 * r.motion.dy_px - cy, 2);
                 ++blurred;
             }
         }
@@ -69,5 +70,6 @@ int main(int argc, char** argv) {
         scene.c_str(), s.contrast, s.noise_grey, std::sqrt(all2 / pairs), ok, pairs,
         std::sqrt(ok2 / std::max(1, ok)), conf / pairs, samples / pairs);
     if (blurred)
-        std::printf("  against the exposure's mean pose: %.3f px RMS\n", std::sqrt(blur2 / blurred));
+        std::printf("  against the exposure's mean pose: %.3f px RMS\n",
+                    std::sqrt(blur2 / blurred));
 }

@@ -203,6 +203,21 @@ struct BlockMatchingOptions {
     double fit_threshold_px = 0.3;
     double inlier_threshold_px = 1.0;  ///< a block agrees with the motion within this (confidence)
     int min_support = 8;               ///< fewer agreeing blocks: no estimate
+    /// A weakly textured frame: fewer than weak_frame_blocks blocks matched
+    /// under the gates above. It is matched again with the gates relative to
+    /// its noise (sigma by Immerkaer's estimate, src/frame/noise_level.hpp):
+    /// variance weak_variance_noise_ratio x sigma^2 (a flat block's is
+    /// sigma^2), texture weak_texture_noise_ratio x sigma^2, never under the
+    /// floors nor above the fixed gates (docs/methods.md). 0: no fallback.
+    int weak_frame_blocks = 32;
+    double weak_variance_noise_ratio = 2.0;
+    double weak_texture_noise_ratio = 1.0;
+    double min_block_variance_floor = 2.0;  ///< grey levels^2
+    /// (grey levels / px)^2. Higher than kmeans' floor: the curvature is
+    /// tested along x and along y, not as a minimum eigenvalue, so a smooth
+    /// diagonal ramp (0.5 and 0.2 grey levels/px) has some along both and
+    /// must stay under it.
+    double min_texture_floor = 1.0;
 };
 
 /// method=phase: see src/estimators/phase_correlation_estimator.hpp.

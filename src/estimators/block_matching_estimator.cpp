@@ -10,6 +10,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "frame/noise_level.hpp"
 #include "util/parallel_for.hpp"
 
 namespace disstab {
@@ -69,8 +70,8 @@ void BlockMatchingEstimator::layout_blocks(cv::Size size) {
         for (int i = 0; i < nx; ++i) origins_.emplace_back(x0 + i * stride, y0 + j * stride);
 }
 
-bool BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& curr, int x, int y,
-                                         double variance, Match& match,
+char BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& curr, int x, int y,
+                                         double variance, double min_texture, Match& match,
                                          std::vector<int>& cache) const {
     const int n = block_px_, r = range_px_, side = 2 * r + 1;
     cache.assign(std::size_t(side) * side, -1);
@@ -146,7 +147,7 @@ bool BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
     // A minimum on the edge of the range is where the search ran out, not a
     // match: the true motion is (probably) beyond it, and there is no +-1 for
     // the parabola.
-    if (std::abs(best_dx) >= r || std::abs(best_dy) >= r) return false;
+    if (std::abs(best_dx) >= r || std::abs(best_dy) >= r) return kBeyondRange;
 
     // Sub-pixel: a parabola through the MSE at -1, 0, +1 on each axis.
     const double area = double(n) * n;
@@ -157,8 +158,8 @@ bool BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
     // MSE(d) ~ MSE(0) + G d^2 near the match, G the mean squared gradient
     // along that axis: a flat parabola on one axis is an edge, whose match
     // slides along it.
-    const double min_curvature = 2.0 * options_.min_texture * area;
-    if (!(cx > min_curvature) || !(cy > min_curvature)) return false;
+    const double min_curvature = 2.0 * min_texture * area;
+    if (!(cx > min_curvature) || !(cy > min_curvature)) return kTooWeak;
     const double sx = 0.5 * (e_xm - e_xp) / cx, sy = 0.5 * (e_ym - e_yp) / cy;
     // The MSE at the parabolas' vertex: what the match leaves unexplained.
     const double vertex_ssd =
@@ -172,27 +173,15 @@ bool BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
     // floor of 5% of it, so that one near-perfect match cannot outweigh all
     // the others.
     match.weight = 1.0 / (residual_mse / variance + 0.05);
-    return true;
+    return kMatched;
 }
 
-MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey,
-                                                const cv::Mat& curr_grey) {
-    MotionEstimate result;
-    CV_Assert(prev_grey.type() == CV_8UC1 && curr_grey.type() == CV_8UC1);
-    CV_Assert(prev_grey.size() == curr_grey.size());
-    if (prev_grey.size() != layout_size_) layout_blocks(prev_grey.size());
-    if (origins_.empty()) return result;
-
-    if (options_.coarse_to_fine) {
-        cv::pyrDown(prev_grey, prev_coarse_);
-        cv::pyrDown(curr_grey, curr_coarse_);
-    }
-
-    // Skip flat blocks before searching: they cost a full search and match
-    // anything equally well.
+// Skip flat blocks before searching: they cost a full search and match
+// anything equally well. Every block on its own, in parallel (threads),
+// kept in grid order: the result does not depend on the split.
+int BlockMatchingEstimator::match_blocks(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
+                                         double min_variance, double min_texture) {
     const double area = double(block_px_) * block_px_;
-    // Every block on its own, in parallel (threads), kept in grid order: the
-    // result does not depend on the split.
     const int blocks = int(origins_.size());
     block_state_.assign(std::size_t(blocks), 0);
     block_match_.resize(std::size_t(blocks));
@@ -211,19 +200,54 @@ MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey,
                     }
                 }
                 const double variance = sum_sq / area - (sum / area) * (sum / area);
-                if (!(variance >= options_.min_block_variance)) continue;
-                block_state_[b] =
-                    match_block(prev_grey, curr_grey, o.x, o.y, variance, block_match_[b], cache)
-                        ? 2
-                        : 1;
+                if (!(variance >= min_variance)) continue;
+                block_state_[b] = match_block(prev_grey, curr_grey, o.x, o.y, variance, min_texture,
+                                              block_match_[b], cache);
             }
         },
         std::max(1, blocks / 16));
     int textured = 0;
     matches_.clear();
+    clear_minima_ = 0;
     for (int b = 0; b < blocks; ++b) {
-        textured += block_state_[b] != 0;
-        if (block_state_[b] == 2) matches_.push_back(block_match_[b]);
+        textured += block_state_[b] != kFlat;
+        clear_minima_ += block_state_[b] == kMatched || block_state_[b] == kBeyondRange;
+        if (block_state_[b] == kMatched) matches_.push_back(block_match_[b]);
+    }
+    return textured;
+}
+
+MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey,
+                                                const cv::Mat& curr_grey) {
+    MotionEstimate result;
+    CV_Assert(prev_grey.type() == CV_8UC1 && curr_grey.type() == CV_8UC1);
+    CV_Assert(prev_grey.size() == curr_grey.size());
+    if (prev_grey.size() != layout_size_) layout_blocks(prev_grey.size());
+    if (origins_.empty()) return result;
+
+    if (options_.coarse_to_fine) {
+        cv::pyrDown(prev_grey, prev_coarse_);
+        cv::pyrDown(curr_grey, curr_coarse_);
+    }
+
+    int textured =
+        match_blocks(prev_grey, curr_grey, options_.min_block_variance, options_.min_texture);
+    // A plain wall, sky or snow at low contrast passes the fixed gates in
+    // a handful of blocks, yet its texture is well above the sensor
+    // noise's and matches as well as any (0.07 px RMS at contrast 0.15,
+    // docs/methods.md): such a frame is matched again with gates relative
+    // to its noise. Frames with texture are matched as before, also when
+    // their motion is beyond the search range (extreme shake).
+    if (clear_minima_ < options_.weak_frame_blocks && options_.weak_texture_noise_ratio > 0) {
+        const double sigma2 = std::pow(noise_sigma_grey(prev_grey), 2);
+        const double min_variance = std::min(options_.min_block_variance,
+                                             std::max(options_.min_block_variance_floor,
+                                                      options_.weak_variance_noise_ratio * sigma2));
+        const double min_texture = std::min(
+            options_.min_texture,
+            std::max(options_.min_texture_floor, options_.weak_texture_noise_ratio * sigma2));
+        if (min_variance < options_.min_block_variance || min_texture < options_.min_texture)
+            textured = match_blocks(prev_grey, curr_grey, min_variance, min_texture);
     }
     const int n = int(matches_.size());
     if (n < std::max(3, options_.min_support)) return result;

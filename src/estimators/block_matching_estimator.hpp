@@ -50,8 +50,15 @@ private:
     /// of the search range).
     /// `cache` holds the (2 range + 1)^2 SSDs of the block (one per thread:
     /// the blocks are matched in parallel, each on its own).
-    bool match_block(const cv::Mat& prev, const cv::Mat& curr, int x, int y, double variance,
-                     Match& match, std::vector<int>& cache) const;
+    /// Per block: flat (not searched), beyond the search range, matched, or
+    /// too weak a minimum (an edge, or texture under min_texture).
+    enum : char { kFlat = 0, kBeyondRange = 1, kMatched = 2, kTooWeak = 3 };
+    char match_block(const cv::Mat& prev, const cv::Mat& curr, int x, int y, double variance,
+                     double min_texture, Match& match, std::vector<int>& cache) const;
+    /// Every block flatter than min_variance skipped, the others matched;
+    /// returns the number matched.
+    int match_blocks(const cv::Mat& prev, const cv::Mat& curr, double min_variance,
+                     double min_texture);
 
     BlockMatchingOptions options_;
     int block_px_ = 16, range_px_ = 15;
@@ -59,7 +66,8 @@ private:
     std::vector<cv::Point> origins_;
     cv::Mat prev_coarse_, curr_coarse_;  // reused between frames: no per-frame allocation
     std::vector<Match> matches_, block_match_;
-    std::vector<char> block_state_;  // per origin: 0 flat, 1 no match, 2 matched
+    std::vector<char> block_state_;  // per origin: kFlat ... kTooWeak
+    int clear_minima_ = 0;           // matched or beyond the range: texture the fixed gates pass
     Correspondences correspondences_;
 };
 

@@ -136,6 +136,14 @@ TEST(HardScenes, KMeansFollowsTheCameraOnWeakTexture) {
     EXPECT_GE(r.reduction, 4.0);
 }
 
+// So does block (it found a clear match in a handful of blocks per frame,
+// 4.03 px RMS, 1.00x).
+TEST(HardScenes, BlockFollowsTheCameraOnWeakTexture) {
+    const Outcome r = run_and_print(MethodKind::Block, weak_texture(), "weak-texture");
+    EXPECT_LE(r.motion_rms_px, 0.3);
+    EXPECT_GE(r.reduction, 4.0);
+}
+
 // No bound on the motion error here: a half-frame shutter puts the image's
 // centroid a quarter of a step behind the pose, so the motion the frames
 // show differs from the poses' by a quarter of the change of the step

@@ -82,9 +82,9 @@ GST_START_TEST(test_every_method_leaves_the_large_object_alone) {
 }
 GST_END_TEST;
 
-// Weak texture: a method that measures it is accurate (the default,
-// kmeans, must: it gates the frame's flow against its noise); one that
-// cannot (block) says so in the confidence, and the picture is not
+// Weak texture: a method that measures it is accurate (kmeans and block
+// must: they gate the frame's texture against its noise); one that
+// cannot says so in the confidence, and the picture is not
 // warped: no correction beyond a fraction of a pixel. (Before a weak
 // estimate after a frame without one was discounted, block put single
 // jumps of 7 px into the path at confidence 0.11-0.15: 6.3 px of
@@ -102,8 +102,8 @@ GST_START_TEST(test_weak_texture_is_measured_or_left_alone) {
             "weak texture, %-10s motion error %.2f px RMS, mean confidence %.2f, worst correction "
             "%.2f px\n",
             m, err, mean_conf, worst_correction);
-        if (std::strcmp(m, "kmeans") == 0)
-            fail_unless(err <= 0.3, "kmeans: motion error %g px", err);
+        if (std::strcmp(m, "kmeans") == 0 || std::strcmp(m, "block") == 0)
+            fail_unless(err <= 0.3, "%s: motion error %g px", m, err);
         if (err > 0.3)
             fail_unless(mean_conf < 0.1 && worst_correction < 0.5,
                         "%s: motion error %g px but confidence %g, correction up to %g px", m, err,

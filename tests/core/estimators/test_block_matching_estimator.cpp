@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
+#include "../hard_scene_frames.hpp"
 #include "disstab/stabilizer.hpp"
 #include "estimator_cases.hpp"
 #include "estimators/block_matching_estimator.hpp"
@@ -102,4 +105,50 @@ TEST(BlockMatching, BlockCountIsBounded) {
         EXPECT_LE(e.support, options.max_blocks);
         EXPECT_GE(e.support, options.max_blocks / 2) << size;
     }
+}
+
+namespace {
+
+// The weak-texture profile of issue 12 at 640x480, matched at 320x240:
+// RMS error (full-resolution px; a pair without an estimate counts as 0)
+// and the pairs estimated.
+std::pair<double, int> weak_texture_run(double contrast, double noise_grey) {
+    HardScene s = weak_texture();
+    s.contrast = contrast;
+    s.noise_grey = noise_grey;
+    s.frames = 25;
+    std::vector<RigidTransform> poses;
+    const std::vector<cv::Mat> frames = render_hard_scene(s, cv::Size(640, 480), poses);
+    BlockMatchingEstimator est{BlockMatchingOptions{}};
+    cv::Mat prev, curr;
+    double err2 = 0.0;
+    int estimated = 0;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        cv::resize(frames[i], curr, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+        if (i > 0) {
+            const MotionEstimate e = est.estimate(prev, curr);
+            const RigidTransform truth = synth::motion_between(poses[i - 1], poses[i]);
+            err2 += std::pow(2 * e.motion.dx_px - truth.dx_px, 2) +
+                    std::pow(2 * e.motion.dy_px - truth.dy_px, 2);
+            estimated += e.ok ? 1 : 0;
+        }
+        cv::swap(prev, curr);
+    }
+    return {std::sqrt(err2 / double(frames.size() - 1)), estimated};
+}
+
+}  // namespace
+
+// Contrast 0.15 under 2 grey levels of noise: the fixed gates let a
+// handful of blocks through (5 of 39 pairs estimated, 3.8 px RMS); gated
+// against the frame's noise every pair is, to 0.07 px when written.
+TEST(BlockMatching, WeakTextureIsMatchedAgainstItsNoise) {
+    const auto [rms, estimated] = weak_texture_run(0.15, 2.0);
+    EXPECT_EQ(estimated, 24);
+    EXPECT_LT(rms, 0.15);
+}
+
+// A plain frame under noise gives no estimate.
+TEST(BlockMatching, NoiseAloneIsNotTexture) {
+    for (double noise : {2.0, 8.0}) EXPECT_EQ(weak_texture_run(0.0, noise).second, 0) << noise;
 }
