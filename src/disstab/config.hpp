@@ -324,13 +324,13 @@ struct KalmanOptions {
 struct PlannerOptions {
     double follow_weight = 1.0;  ///< pull towards the raw path (> 0)
     double velocity_weight = 0.0;
-    double acceleration_weight = 5e3;  ///< a low-pass with its half-power period near 50 frames
+    double acceleration_weight = 1e4;  ///< at 15 frames of look-ahead (constrained_planner.cpp)
     double jerk_weight = 0.0;
     /// Above this frame-to-frame acceleration of the planned path (px per
     /// frame^2; the angle's in px at the budget's lever) the acceleration
     /// term grows linearly, not quadratically (a Huber penalty): the path
     /// may turn into a pan at a point instead of rounding it. 0: pure L2.
-    double acceleration_huber_px = 0.024;
+    double acceleration_huber_px = 0.014;
     int huber_iterations = 8;  ///< reweighted solves for the Huber penalty
     /// The window plan's bounds are the crop budget times this (>= 1); its
     /// path is then clamped into the budget itself (window_plan.cpp).

@@ -9,22 +9,25 @@ namespace disstab {
 namespace {
 
 // acceleration_weight (and acceleration_huber_px) are for 15 frames of
-// look-ahead. The weight of a Whittaker smoother grows with the fourth
-// power of its cut-off period, and a longer look-ahead can afford a
-// proportionally longer one (as the centred Gaussian of sigma L it is
-// measured against), so above 15 frames the weight is scaled by (L / 15)^4
-// (L at most 30). The Huber threshold is divided by that factor to the
-// power 0.75, so the cost of turning into a pan (weight x threshold x the
-// turn, in the linear part of the penalty) grows only as the factor^0.25:
-// a longer look-ahead smooths shake more without rounding a pan start much
-// more. (Power 1, the same turn cost at every look-ahead, followed pans
-// best but left 0.53 px on handheld-walk at 30 frames against 0.39; power
-// 0.5 the reverse, docs/smoothing.md.) Below 15 frames the weights of 15
-// are kept: scaled down, the short plans were shakier than the causal
-// gimbal.
+// look-ahead. A longer look-ahead affords a longer cut-off (as the centred
+// Gaussian of sigma L it is measured against does), so above 15 frames the
+// weight is scaled by (L / 15)^3 (L at most 30; a Whittaker smoother's
+// cut-off period grows as the weight's fourth root). The Huber threshold is
+// divided by that factor to the power 0.75, so the cost of turning into a
+// pan (weight x threshold x the turn, in the linear part of the penalty)
+// grows only as the factor^0.25: a longer look-ahead smooths shake more
+// without rounding a pan start much more. (Power 1, the same turn cost at
+// every look-ahead, followed pans best but left 0.53 px on handheld-walk at
+// 30 frames against 0.40; power 0.5 the reverse, docs/smoothing.md.) The
+// weights at 15 frames are the heaviest that keep the pan start sharp
+// (pan 0.49 px on the true path; whip-pan 2.22 against the input's 2.88):
+// real handheld footage wants heavy smoothing (10000 instead of 5000: lower
+// residual jitter on nine of the ten shared clips, docs/smoothing.md). Below
+// 15 frames the weights of 15 are kept: scaled down, the short plans were
+// shakier than the causal gimbal.
 PlannerOptions for_lookahead(PlannerOptions o, int lookahead) {
     const double l = std::clamp(double(lookahead), 15.0, 30.0) / 15.0;
-    const double scale = l * l * l * l;
+    const double scale = l * l * l;
     o.acceleration_weight *= scale;
     o.acceleration_huber_px /= std::pow(scale, 0.75);
     return o;
