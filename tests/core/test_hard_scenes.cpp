@@ -118,9 +118,11 @@ TEST(HardScenes, WeakTextureIsNeverShakierThanTheInput) {
     for (MethodKind m : kMethods) {
         const Outcome r = run_and_print(m, weak_texture(), "weak-texture");
         EXPECT_GE(r.reduction, 1.0) << name(m) << " motion error " << r.motion_rms_px;
-        // What finds the texture measures it well (0.08-0.09 px); what
-        // does not (kmeans, block: confidence under the threshold) holds
-        // and eases the correction to zero: exactly the input.
+        // What finds the texture measures it well (0.08-0.09 px; every
+        // method now); what does not (kmeans and block did, before their
+        // gates were made relative to the noise: confidence under the
+        // threshold) holds and eases the correction to zero: exactly the
+        // input.
         if (r.reduction > 1.05) {
             EXPECT_LE(r.motion_rms_px, 0.3) << name(m);
         }
