@@ -5,6 +5,7 @@
 // shake with motion blur; a sudden fast pan. Amplitudes are for 480 px wide.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -119,6 +120,41 @@ inline HardScene weak_texture() {
     s.shake.jitter_deg = 0.3;
     s.shake.correlation_frames = 2.0;
     return s;
+}
+
+/// How an estimator does on the weak-texture scene at another contrast and
+/// noise: the scene at 640x480, estimated at the element's analysis size
+/// (320x240, area-averaged), errors in full-resolution pixels.
+struct WeakTextureRun {
+    double rms_px = 0.0;  ///< every pair; a pair without an estimate counts as motion 0
+    int estimated = 0, pairs = 0;
+};
+
+template <class Estimator>
+WeakTextureRun weak_texture_run(Estimator& est, double contrast, double noise_grey) {
+    HardScene s = weak_texture();
+    s.contrast = contrast;
+    s.noise_grey = noise_grey;
+    s.frames = 25;
+    std::vector<RigidTransform> poses;
+    const std::vector<cv::Mat> frames = render_hard_scene(s, cv::Size(640, 480), poses);
+    cv::Mat prev, curr;
+    WeakTextureRun out;
+    double err2 = 0.0;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        cv::resize(frames[i], curr, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+        if (i > 0) {
+            const auto e = est.estimate(prev, curr);
+            const RigidTransform truth = synth::motion_between(poses[i - 1], poses[i]);
+            err2 += std::pow(2 * e.motion.dx_px - truth.dx_px, 2) +
+                    std::pow(2 * e.motion.dy_px - truth.dy_px, 2);
+            out.estimated += e.ok ? 1 : 0;
+            ++out.pairs;
+        }
+        cv::swap(prev, curr);
+    }
+    out.rms_px = std::sqrt(err2 / std::max(1, out.pairs));
+    return out;
 }
 
 inline HardScene extreme_shake_with_blur() {

@@ -109,32 +109,10 @@ TEST(BlockMatching, BlockCountIsBounded) {
 
 namespace {
 
-// The weak-texture profile of issue 12 at 640x480, matched at 320x240:
-// RMS error (full-resolution px; a pair without an estimate counts as 0)
-// and the pairs estimated.
-std::pair<double, int> weak_texture_run(double contrast, double noise_grey) {
-    HardScene s = weak_texture();
-    s.contrast = contrast;
-    s.noise_grey = noise_grey;
-    s.frames = 25;
-    std::vector<RigidTransform> poses;
-    const std::vector<cv::Mat> frames = render_hard_scene(s, cv::Size(640, 480), poses);
+// The weak-texture scene of issue 12 through block matching.
+WeakTextureRun weak_texture_run(double contrast, double noise_grey) {
     BlockMatchingEstimator est{BlockMatchingOptions{}};
-    cv::Mat prev, curr;
-    double err2 = 0.0;
-    int estimated = 0;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-        cv::resize(frames[i], curr, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
-        if (i > 0) {
-            const MotionEstimate e = est.estimate(prev, curr);
-            const RigidTransform truth = synth::motion_between(poses[i - 1], poses[i]);
-            err2 += std::pow(2 * e.motion.dx_px - truth.dx_px, 2) +
-                    std::pow(2 * e.motion.dy_px - truth.dy_px, 2);
-            estimated += e.ok ? 1 : 0;
-        }
-        cv::swap(prev, curr);
-    }
-    return {std::sqrt(err2 / double(frames.size() - 1)), estimated};
+    return test::weak_texture_run(est, contrast, noise_grey);
 }
 
 }  // namespace
@@ -143,12 +121,12 @@ std::pair<double, int> weak_texture_run(double contrast, double noise_grey) {
 // handful of blocks through (5 of 39 pairs estimated, 3.8 px RMS); gated
 // against the frame's noise every pair is, to 0.07 px when written.
 TEST(BlockMatching, WeakTextureIsMatchedAgainstItsNoise) {
-    const auto [rms, estimated] = weak_texture_run(0.15, 2.0);
-    EXPECT_EQ(estimated, 24);
-    EXPECT_LT(rms, 0.15);
+    const WeakTextureRun r = weak_texture_run(0.15, 2.0);
+    EXPECT_EQ(r.estimated, 24);
+    EXPECT_LT(r.rms_px, 0.15);
 }
 
 // A plain frame under noise gives no estimate.
 TEST(BlockMatching, NoiseAloneIsNotTexture) {
-    for (double noise : {2.0, 8.0}) EXPECT_EQ(weak_texture_run(0.0, noise).second, 0) << noise;
+    for (double noise : {2.0, 8.0}) EXPECT_EQ(weak_texture_run(0.0, noise).estimated, 0) << noise;
 }

@@ -110,39 +110,11 @@ TEST(KMeansFlow, DisFineAsAccurateAsFarnebackWithALargeObject) {
 
 namespace {
 
-struct WeakTextureRun {
-    double rms_px = 0.0;  ///< every frame; a frame without an estimate counts as motion 0
-    int estimated = 0, pairs = 0;
-};
-
-// The weak-texture profile of issue 12 (contrast 0.15, sensor noise 2 grey
-// levels, 3 px shake) at 640x480, estimated at the element's analysis size
-// (320x240, area-averaged), errors in full-resolution pixels.
+// The weak-texture scene of issue 12 (contrast 0.15, sensor noise 2 grey
+// levels, 3 px shake) through kmeans.
 WeakTextureRun weak_texture_run(double contrast, double noise_grey) {
-    HardScene s = weak_texture();
-    s.contrast = contrast;
-    s.noise_grey = noise_grey;
-    s.frames = 25;
-    std::vector<RigidTransform> poses;
-    const std::vector<cv::Mat> frames = render_hard_scene(s, cv::Size(640, 480), poses);
     KMeansFlowEstimator est{KMeansFlowOptions{}};
-    cv::Mat prev, curr;
-    WeakTextureRun out;
-    double err2 = 0.0;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-        cv::resize(frames[i], curr, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
-        if (i > 0) {
-            const MotionEstimate e = est.estimate(prev, curr);
-            const RigidTransform truth = synth::motion_between(poses[i - 1], poses[i]);
-            err2 += std::pow(2 * e.motion.dx_px - truth.dx_px, 2) +
-                    std::pow(2 * e.motion.dy_px - truth.dy_px, 2);
-            out.estimated += e.ok ? 1 : 0;
-            ++out.pairs;
-        }
-        cv::swap(prev, curr);
-    }
-    out.rms_px = std::sqrt(err2 / std::max(1, out.pairs));
-    return out;
+    return test::weak_texture_run(est, contrast, noise_grey);
 }
 
 }  // namespace
