@@ -123,9 +123,9 @@ gst_disstab_smoother_get_type (void)
         "holds lookahead frames",
         "moving-average" },
     { GST_DISSTAB_SMOOTHER_PLANNER,
-        "Path planned inside crop-budget: re-planned every frame over "
-        "lookahead frames (and the whole file with transform-input-mode="
-        "resmooth)",
+        "Path planned inside crop-budget (default): a virtual gimbal with "
+        "lookahead 0-9, re-planned every frame over the next lookahead "
+        "frames from 10, the whole file with transform-input-mode=resmooth",
         "planner" },
     { 0, NULL, NULL },
   };
