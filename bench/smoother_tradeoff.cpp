@@ -262,12 +262,6 @@ bool planner_option(PlannerOptions& o, const std::string& key, double v) {
         o.huber_iterations = int(v);
     else if (key == "past_frames")
         o.past_frames = int(v);
-    else if (key == "prediction_frames")
-        o.prediction_frames = int(v);
-    else if (key == "prediction_keep")
-        o.prediction_keep = v;
-    else if (key == "fit_frames")
-        o.fit_frames = int(v);
     else if (key == "causal_sigma_frames")
         o.causal_sigma_frames = v;
     else if (key == "plan_budget_slack")

@@ -318,7 +318,7 @@ struct KalmanOptions {
 };
 
 /// smoother=planner: the weights of the path optimisation
-/// (src/plan/path_qp.hpp) and the prediction of the causal plan. The
+/// (src/plan/path_qp.hpp) and the causal gimbal (src/plan/causal_gimbal.hpp). The
 /// path is in pixels (angles in radians; the optimum does not depend on the
 /// unit), the weights are relative to follow_weight.
 struct PlannerOptions {
@@ -340,9 +340,6 @@ struct PlannerOptions {
     double angle_share = 0.9;
     int past_frames =
         30;  ///< committed frames re-planned with the new ones (their raw path informs the plan)
-    int prediction_frames = 0;     ///< predicted frames planned beyond the known ones
-    double prediction_keep = 0.5;  ///< share of the budget a predicted frame may use
-    int fit_frames = 30;           ///< raw frames the trend of the prediction is fitted to
     /// lookahead 0 (src/plan/causal_gimbal.hpp): the one-sided Gaussian's
     /// sigma, frames, and the share of its lag the straight-line fit buys back.
     double causal_sigma_frames = 30.0;

@@ -64,10 +64,10 @@ void CausalGimbal::push(const RigidTransform& raw_path) {
         // The typical motion: the median of the last 30 motions that were not fast.
         motions_.push_back(motion);
         while (motions_.size() > 30) motions_.pop_front();
-        std::vector<double> sorted(motions_.begin(), motions_.end());
-        std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2),
-                         sorted.end());
-        typical_motion_px_ = sorted[sorted.size() / 2];
+        sorted_.assign(motions_.begin(), motions_.end());  // no allocation after the first 30
+        std::nth_element(sorted_.begin(), sorted_.begin() + std::ptrdiff_t(sorted_.size() / 2),
+                         sorted_.end());
+        typical_motion_px_ = sorted_[sorted_.size() / 2];
     }
     recent_.push_back(raw_path);
     fast_.push_back(fast);

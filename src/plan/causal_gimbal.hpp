@@ -30,6 +30,7 @@
 
 #include <deque>
 #include <optional>
+#include <vector>
 
 #include "disstab/config.hpp"
 #include "disstab/trajectory_smoother.hpp"
@@ -71,6 +72,7 @@ private:
     RigidTransform last_correction_;  ///< of the last output
     std::deque<double> motions_;      ///< the last frame-to-frame corner motions, px
     double typical_motion_px_ = 0.0;  ///< their median
+    std::vector<double> sorted_;      ///< scratch for the median
 };
 
 }  // namespace disstab

@@ -61,45 +61,13 @@ void ConstrainedPlanner::retune(const StabilizerConfig& config) {
 void ConstrainedPlanner::reset() {
     pending_.clear();
     ready_.clear();
-    recent_.clear();
     past_.clear();
     warm_ = {};
 }
 
 void ConstrainedPlanner::push(const RigidTransform& raw_path) {
     pending_.push_back(raw_path);
-    recent_.push_back(raw_path);
-    while (int(recent_.size()) > std::max(2, options_.fit_frames)) recent_.pop_front();
     if (int(pending_.size()) > lookahead_) commit_first();
-}
-
-// The straight line fitted (least squares) to the recent raw path,
-// extrapolated `count` frames past the newest.
-std::vector<RigidTransform> ConstrainedPlanner::predicted(int count) const {
-    std::vector<RigidTransform> out(std::size_t(std::max(0, count)));
-    const int m = int(recent_.size());
-    if (m == 0 || count <= 0) return out;
-    const double t_mean = 0.5 * (m - 1);
-    double st = 0, sa = 0, sx = 0, sy = 0, ma = 0, mx = 0, my = 0;
-    for (int i = 0; i < m; ++i) {
-        ma += recent_[std::size_t(i)].angle_rad;
-        mx += recent_[std::size_t(i)].dx_px;
-        my += recent_[std::size_t(i)].dy_px;
-    }
-    ma /= m, mx /= m, my /= m;
-    for (int i = 0; i < m; ++i) {
-        const double t = i - t_mean;
-        st += t * t;
-        sa += t * (recent_[std::size_t(i)].angle_rad - ma);
-        sx += t * (recent_[std::size_t(i)].dx_px - mx);
-        sy += t * (recent_[std::size_t(i)].dy_px - my);
-    }
-    const double va = st > 0 ? sa / st : 0, vx = st > 0 ? sx / st : 0, vy = st > 0 ? sy / st : 0;
-    for (int k = 1; k <= count; ++k) {
-        const double t = (m - 1 - t_mean) + k;
-        out[std::size_t(k - 1)] = {mx + vx * t, my + vy * t, ma + va * t};
-    }
-    return out;
 }
 
 // Drop the first `count` frames of every warm-start plan: the next window
@@ -116,7 +84,7 @@ void ConstrainedPlanner::shift_warm_start(std::size_t count) {
 
 // The plan covers the recent past (re-estimated, not re-committed: it lets
 // the plan use what the past raw path shows, as a fixed-lag smoother does),
-// the frame to commit, the look-ahead and the predicted frames. The
+// the frame to commit and the look-ahead. The
 // committed outputs are not fed back as a fixed boundary: a re-estimate of a
 // past frame differs a little from what was committed, and tying later
 // plans to the committed value turned that difference into a kink that came
@@ -124,13 +92,7 @@ void ConstrainedPlanner::shift_warm_start(std::size_t count) {
 void ConstrainedPlanner::commit_first() {
     std::vector<RigidTransform> raw(past_.begin(), past_.end());
     raw.insert(raw.end(), pending_.begin(), pending_.end());
-    std::vector<double> keep(raw.size(), 1.0);
-    for (const RigidTransform& p : predicted(options_.prediction_frames)) {
-        raw.push_back(p);
-        keep.push_back(std::clamp(options_.prediction_keep, 0.01, 1.0));
-    }
-    const std::vector<RigidTransform> plan =
-        plan_window(raw, keep, PlanHistory{}, options_, budget_, &warm_);
+    const std::vector<RigidTransform> plan = plan_window(raw, options_, budget_, &warm_);
     const RigidTransform committed = plan[past_.size()];
     ready_.push_back(committed);
     past_.push_back(pending_.front());
@@ -147,8 +109,7 @@ void ConstrainedPlanner::drain() {
     if (pending_.empty()) return;
     std::vector<RigidTransform> raw(past_.begin(), past_.end());
     raw.insert(raw.end(), pending_.begin(), pending_.end());
-    const std::vector<RigidTransform> plan = plan_window(raw, std::vector<double>(raw.size(), 1.0),
-                                                         PlanHistory{}, options_, budget_, &warm_);
+    const std::vector<RigidTransform> plan = plan_window(raw, options_, budget_, &warm_);
     for (std::size_t k = past_.size(); k < plan.size(); ++k) {
         ready_.push_back(plan[k]);
         past_.push_back(pending_.front());
@@ -170,8 +131,7 @@ std::vector<RigidTransform> plan_recorded_path(const std::vector<RigidTransform>
                                                cv::Size frame_size) {
     // The weights of 30 frames of look-ahead (the steadiest measured), with
     // the longer horizon of the file.
-    PlannerOptions o = for_lookahead(options, 30);
-    o.prediction_frames = 0;
+    const PlannerOptions o = for_lookahead(options, 30);
     ConstrainedPlanner planner(o, crop_budget, std::max(1, options.recorded_horizon_frames), false);
     planner.set_frame_size(frame_size);
     std::vector<RigidTransform> out;

@@ -1,17 +1,17 @@
 // smoother=planner: the output path planned as an optimisation inside the
 // crop budget (window_plan.hpp), re-planned at every frame in the manner of
 // model-predictive control: the plan covers the last past_frames frames, the
-// frame to commit, the L frames of look-ahead and prediction_frames
-// predicted ones; only the frame to commit is committed, and the plan is the
+// frame to commit and the L frames of look-ahead; only the frame to commit
+// is committed, and the plan is the
 // warm start of the next one. Consecutive plans share all but one frame of
 // data, so the path stays smooth across commits, as the outputs of a
 // fixed-lag smoother do.
 //
 // The factory builds it for lookahead >= 10 only (below, the CausalGimbal
-// with its look-ahead is steadier, causal_gimbal.hpp, factory.cpp). With lookahead 0 the plan would cover
-// the current frame and the predicted ones (a straight line fitted to the
-// last fit_frames raw frames, allowed a share of the budget); measured, it
-// stayed far shakier than the gimbal (docs/smoothing.md).
+// with its look-ahead is steadier, causal_gimbal.hpp, factory.cpp). Planning
+// beyond the known frames over a predicted straight line, at lookahead 0 or
+// more, stayed far shakier than the gimbal and was taken out
+// (docs/smoothing.md).
 #pragma once
 
 #include <array>
@@ -44,7 +44,6 @@ public:
 private:
     void commit_first();
     void shift_warm_start(std::size_t count);
-    std::vector<RigidTransform> predicted(int count) const;
 
     bool scale_;
     PlannerOptions options_;
@@ -54,7 +53,6 @@ private:
     CropBudget budget_;
     std::deque<RigidTransform> pending_;  ///< pushed, not committed (oldest first)
     std::deque<RigidTransform> ready_;    ///< committed, not popped
-    std::deque<RigidTransform> recent_;   ///< the last fit_frames raw paths, for the prediction
     std::deque<RigidTransform> past_;     ///< raw paths of the last past_frames committed frames
     std::array<PathSolution, 3> warm_;
 };
@@ -62,7 +60,7 @@ private:
 /// transform-input-mode=resmooth: the path of a whole recording, planned
 /// frame by frame as above with the next options.recorded_horizon_frames of
 /// the recording as the look-ahead (no latency: the future is in the file)
-/// and no prediction. A receding horizon rather than one optimisation over
+/// A receding horizon rather than one optimisation over
 /// the whole clip: the active-set solver (path_qp.hpp) cycles on problems of
 /// thousands of frames with many active bounds, and a frame's plan no longer
 /// changes measurably with more than a few seconds of future.

@@ -5,19 +5,6 @@
 
 namespace disstab {
 
-void PlanHistory::add(const RigidTransform& c) {
-    const double v[3] = {c.angle_rad, c.dx_px, c.dy_px};
-    for (int i = 0; i < 3; ++i) {
-        values[std::size_t(i)].push_back(v[i]);
-        if (values[std::size_t(i)].size() > 3)
-            values[std::size_t(i)].erase(values[std::size_t(i)].begin());
-    }
-}
-
-void PlanHistory::clear() {
-    for (auto& v : values) v.clear();
-}
-
 PathWeights path_weights(const PlannerOptions& o) {
     PathWeights w;
     w.follow = o.follow_weight;
@@ -28,7 +15,6 @@ PathWeights path_weights(const PlannerOptions& o) {
 }
 
 std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
-                                        const std::vector<double>& keep, const PlanHistory& history,
                                         const PlannerOptions& options, const CropBudget& budget,
                                         std::array<PathSolution, 3>* warm) {
     const std::size_t n = raw.size();
@@ -42,7 +28,6 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
     // The angle's Huber threshold: the pixel one at the corners' lever.
     const double lever = std::max({budget.lever_x_px, budget.lever_y_px, 1.0});
     auto solve = [&](int component) {
-        pb.history = history.values[std::size_t(component)];
         pb.weights.acceleration_scale.clear();
         PathSolution* w = warm ? &(*warm)[std::size_t(component)] : nullptr;
         PathSolution s = solve_path(pb, w);
@@ -80,7 +65,7 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
         budget.limited ? std::clamp(options.angle_share, 0.0, 1.0) * budget.max_angle_rad()
                        : HUGE_VAL;
     for (std::size_t k = 0; k < n; ++k) {
-        const double half = max_angle * keep[k] * slack;
+        const double half = max_angle * slack;
         pb.ref[k] = raw[k].angle_rad;
         pb.lo[k] = raw[k].angle_rad - half;
         pb.hi[k] = raw[k].angle_rad + half;
@@ -100,7 +85,7 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
             const double a = angle[k] - raw[k].angle_rad;
             const double c = component == 1 ? centre[k].x : centre[k].y;
             const double room =
-                (component == 1 ? budget.room_x_px(a) : budget.room_y_px(a)) * keep[k] * slack;
+                (component == 1 ? budget.room_x_px(a) : budget.room_y_px(a)) * slack;
             pb.ref[k] = c;
             pb.lo[k] = c - room;
             pb.hi[k] = c + room;
