@@ -193,6 +193,12 @@ struct BlockMatchingOptions {
     /// Search a half-resolution level (range/2) then refine +-2 at analysis
     /// resolution; false: exhaustive search over the whole range (slower).
     bool coarse_to_fine = true;
+    /// A frame in which at least this share of the blocks with a clear
+    /// minimum had it on the edge of the range (the motion is beyond it:
+    /// extreme shake) is matched again over wide_range_factor x the range,
+    /// clipped to the frame. <= 0: never.
+    double wide_search_beyond_share = 0.25;
+    int wide_range_factor = 2;
     double min_block_variance = 16.0;  ///< grey levels^2: flatter blocks are not matched
     /// Mean squared gradient (grey levels / px)^2 along x and along y implied
     /// by the MSE curvature at the match: below it the match slides along an

@@ -71,9 +71,14 @@ void BlockMatchingEstimator::layout_blocks(cv::Size size) {
 }
 
 char BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& curr, int x, int y,
-                                         double variance, double min_texture, Match& match,
+                                         double variance, double min_texture, int r, Match& match,
                                          std::vector<int>& cache) const {
-    const int n = block_px_, r = range_px_, side = 2 * r + 1;
+    const int n = block_px_, side = 2 * r + 1;
+    // The displacements that keep the block inside the current frame: all
+    // of -r..r with the normal range (layout_blocks), fewer near the border
+    // with the wide one.
+    const int lo_x = std::max(-r, -x), hi_x = std::min(r, curr.cols - n - x);
+    const int lo_y = std::max(-r, -y), hi_y = std::min(r, curr.rows - n - y);
     cache.assign(std::size_t(side) * side, -1);
     const uchar* block = prev.ptr(y) + x;
     auto ssd = [&](int dx, int dy) {
@@ -104,8 +109,8 @@ char BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
         // Fine: +-2 around the coarse vector covers its +-0.5 coarse pixel
         // quantisation and the blur of the level.
         best = INT_MAX;
-        for (int dy = std::max(-r, 2 * cdy - 2); dy <= std::min(r, 2 * cdy + 2); ++dy)
-            for (int dx = std::max(-r, 2 * cdx - 2); dx <= std::min(r, 2 * cdx + 2); ++dx) {
+        for (int dy = std::max(lo_y, 2 * cdy - 2); dy <= std::min(hi_y, 2 * cdy + 2); ++dy)
+            for (int dx = std::max(lo_x, 2 * cdx - 2); dx <= std::min(hi_x, 2 * cdx + 2); ++dx) {
                 const int s = ssd(dx, dy);
                 if (s < best) {
                     best = s;
@@ -120,7 +125,7 @@ char BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx) {
                     const int tx = best_dx + dx, ty = best_dy + dy;
-                    if (std::abs(tx) > r || std::abs(ty) > r) continue;
+                    if (tx < lo_x || tx > hi_x || ty < lo_y || ty > hi_y) continue;
                     const int s = ssd(tx, ty);
                     if (s < best) {
                         best = s;
@@ -134,8 +139,8 @@ char BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
         }
     } else {
         int best = INT_MAX;
-        for (int dy = -r; dy <= r; ++dy)
-            for (int dx = -r; dx <= r; ++dx) {
+        for (int dy = lo_y; dy <= hi_y; ++dy)
+            for (int dx = lo_x; dx <= hi_x; ++dx) {
                 const int s = ssd(dx, dy);
                 if (s < best) {
                     best = s;
@@ -144,10 +149,11 @@ char BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
                 }
             }
     }
-    // A minimum on the edge of the range is where the search ran out, not a
-    // match: the true motion is (probably) beyond it, and there is no +-1 for
-    // the parabola.
-    if (std::abs(best_dx) >= r || std::abs(best_dy) >= r) return kBeyondRange;
+    // A minimum on the edge of the range (or of the frame) is where the
+    // search ran out, not a match: the true motion is (probably) beyond it,
+    // and there is no +-1 for the parabola.
+    if (best_dx <= lo_x || best_dx >= hi_x || best_dy <= lo_y || best_dy >= hi_y)
+        return kBeyondRange;
 
     // Sub-pixel: a parabola through the MSE at -1, 0, +1 on each axis.
     const double area = double(n) * n;
@@ -180,7 +186,7 @@ char BlockMatchingEstimator::match_block(const cv::Mat& prev, const cv::Mat& cur
 // anything equally well. Every block on its own, in parallel (threads),
 // kept in grid order: the result does not depend on the split.
 int BlockMatchingEstimator::match_blocks(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
-                                         double min_variance, double min_texture) {
+                                         double min_variance, double min_texture, int range_px) {
     const double area = double(block_px_) * block_px_;
     const int blocks = int(origins_.size());
     block_state_.assign(std::size_t(blocks), 0);
@@ -202,16 +208,18 @@ int BlockMatchingEstimator::match_blocks(const cv::Mat& prev_grey, const cv::Mat
                 const double variance = sum_sq / area - (sum / area) * (sum / area);
                 if (!(variance >= min_variance)) continue;
                 block_state_[b] = match_block(prev_grey, curr_grey, o.x, o.y, variance, min_texture,
-                                              block_match_[b], cache);
+                                              range_px, block_match_[b], cache);
             }
         },
         std::max(1, blocks / 16));
     int textured = 0;
     matches_.clear();
     clear_minima_ = 0;
+    beyond_range_ = 0;
     for (int b = 0; b < blocks; ++b) {
         textured += block_state_[b] != kFlat;
         clear_minima_ += block_state_[b] == kMatched || block_state_[b] == kBeyondRange;
+        beyond_range_ += block_state_[b] == kBeyondRange;
         if (block_state_[b] == kMatched) matches_.push_back(block_match_[b]);
     }
     return textured;
@@ -230,8 +238,8 @@ MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey,
         cv::pyrDown(curr_grey, curr_coarse_);
     }
 
-    int textured =
-        match_blocks(prev_grey, curr_grey, options_.min_block_variance, options_.min_texture);
+    double min_variance = options_.min_block_variance, min_texture = options_.min_texture;
+    int textured = match_blocks(prev_grey, curr_grey, min_variance, min_texture, range_px_);
     // A plain wall, sky or snow at low contrast passes the fixed gates in
     // a handful of blocks, yet its texture is well above the sensor
     // noise's and matches as well as any (0.07 px RMS at contrast 0.15,
@@ -240,15 +248,29 @@ MotionEstimate BlockMatchingEstimator::estimate(const cv::Mat& prev_grey,
     // their motion is beyond the search range (extreme shake).
     if (clear_minima_ < options_.weak_frame_blocks && options_.weak_texture_noise_ratio > 0) {
         const double sigma2 = std::pow(noise_sigma_grey(prev_grey), 2);
-        const double min_variance = std::min(options_.min_block_variance,
-                                             std::max(options_.min_block_variance_floor,
-                                                      options_.weak_variance_noise_ratio * sigma2));
-        const double min_texture = std::min(
+        const double weak_variance = std::min(
+            options_.min_block_variance, std::max(options_.min_block_variance_floor,
+                                                  options_.weak_variance_noise_ratio * sigma2));
+        const double weak_texture = std::min(
             options_.min_texture,
             std::max(options_.min_texture_floor, options_.weak_texture_noise_ratio * sigma2));
-        if (min_variance < options_.min_block_variance || min_texture < options_.min_texture)
-            textured = match_blocks(prev_grey, curr_grey, min_variance, min_texture);
+        if (weak_variance < min_variance || weak_texture < min_texture) {
+            min_variance = weak_variance;
+            min_texture = weak_texture;
+            textured = match_blocks(prev_grey, curr_grey, min_variance, min_texture, range_px_);
+        }
     }
+    // Extreme shake (15-25 px per frame at 640 wide, more between two
+    // frames): when a good share of the clear minima sit on the edge of the
+    // range, the motion is beyond it, and the frame is searched again over
+    // wide_range_factor times the range, the coarse level over the whole of
+    // it (+-30 analysis px at the defaults), then the same +-2 refinement at
+    // analysis resolution. Only such frames pay for the wider search (about
+    // 3.5x the matching cost at factor 2); the others are matched as before.
+    const int wide_range = std::min(64, range_px_ * std::max(1, options_.wide_range_factor));
+    if (wide_range > range_px_ && options_.wide_search_beyond_share > 0 && clear_minima_ > 0 &&
+        beyond_range_ >= options_.wide_search_beyond_share * clear_minima_)
+        textured = match_blocks(prev_grey, curr_grey, min_variance, min_texture, wide_range);
     const int n = int(matches_.size());
     if (n < std::max(3, options_.min_support)) return result;
 

@@ -13,7 +13,9 @@
 // exhaustive 31x31 search: a fraction of its cost (docs/performance.md),
 // which at most max_blocks blocks keep the same at any analysis size, for
 // the same motion on textured content (a test checks it);
-// coarse_to_fine=false keeps the exhaustive search for comparison. Flat blocks are not searched; blocks
+// coarse_to_fine=false keeps the exhaustive search for comparison. A frame
+// whose motion is beyond the range (a good share of the blocks' minima on
+// its edge: extreme shake) is searched again over twice the range. Flat blocks are not searched; blocks
 // whose match sits on the edge of the range (motion beyond it) or whose
 // MSE is flat along one axis (an edge: the aperture problem) are dropped.
 #pragma once
@@ -53,12 +55,13 @@ private:
     /// Per block: flat (not searched), beyond the search range, matched, or
     /// too weak a minimum (an edge, or texture under min_texture).
     enum : char { kFlat = 0, kBeyondRange = 1, kMatched = 2, kTooWeak = 3 };
+    /// `range_px`: displacements -range..range (clipped to the frame).
     char match_block(const cv::Mat& prev, const cv::Mat& curr, int x, int y, double variance,
-                     double min_texture, Match& match, std::vector<int>& cache) const;
-    /// Every block flatter than min_variance skipped, the others matched;
-    /// returns the number matched.
+                     double min_texture, int range_px, Match& match, std::vector<int>& cache) const;
+    /// Every block flatter than min_variance skipped, the others matched
+    /// over -range_px..range_px; returns the number not flat.
     int match_blocks(const cv::Mat& prev, const cv::Mat& curr, double min_variance,
-                     double min_texture);
+                     double min_texture, int range_px);
 
     BlockMatchingOptions options_;
     int block_px_ = 16, range_px_ = 15;
@@ -68,6 +71,7 @@ private:
     std::vector<Match> matches_, block_match_;
     std::vector<char> block_state_;  // per origin: kFlat ... kTooWeak
     int clear_minima_ = 0;           // matched or beyond the range: texture the fixed gates pass
+    int beyond_range_ = 0;           // of which beyond the range
     Correspondences correspondences_;
 };
 

@@ -56,14 +56,47 @@ TEST(BlockMatching, CoarseToFineMatchesExhaustiveSearch) {
     EXPECT_NEAR(a.support, b.support, 3);
 }
 
-// 40 px at full resolution is 20 analysis px, beyond the +-15 searched: the
-// blocks' minima land on the edge of the range and are dropped, so there
-// is no confident (wrong) answer.
+// Extreme shake (issue 12): 40-50 px at full resolution is 20-25 analysis
+// px, beyond the +-15 of the first search. Most blocks' minima land on its
+// edge, and the frame is searched again over twice the range: the motion is
+// found as precisely as within the range, also with a rotation and with a
+// moving object.
+TEST(BlockMatching, MotionBeyondTheRangeIsFoundByTheWideSearch) {
+    for (bool object : {false, true}) {
+        const synth::SyntheticScene scene = scene_with(object);
+        for (const RigidTransform& pose1 :
+             {RigidTransform{40.0, 0.0, 0.0}, RigidTransform{0.0, -44.0, 0.0},
+              RigidTransform{-36.5, 34.25, 0.0}, RigidTransform{47.0, 13.5, rad_from_deg(0.8)},
+              RigidTransform{-21.0, -49.5, rad_from_deg(-0.6)}}) {
+            const RigidTransform truth = synth::motion_between({}, pose1);
+            const MotionEstimate e = estimate_pair(scene, {}, pose1, block_config());
+            ASSERT_TRUE(e.ok) << pose1.dx_px << "," << pose1.dy_px << " object " << object;
+            EXPECT_GT(e.confidence, 0.3);
+            EXPECT_NEAR(e.motion.dx_px, truth.dx_px, 0.25) << pose1.dx_px << "," << pose1.dy_px;
+            EXPECT_NEAR(e.motion.dy_px, truth.dy_px, 0.25) << pose1.dx_px << "," << pose1.dy_px;
+            EXPECT_NEAR(e.motion.angle_rad, truth.angle_rad, rad_from_deg(0.05));
+        }
+    }
+}
+
+// Without the wide search (wide_search_beyond_share=0) the same 40 px are
+// beyond the range: the minima on its edge are dropped, so there is no
+// confident (wrong) answer.
 TEST(BlockMatching, MotionBeyondTheSearchRangeIsNotTrusted) {
     const synth::SyntheticScene scene = scene_with(false);
+    StabilizerConfig narrow = block_config();
+    narrow.block.wide_search_beyond_share = 0;
     for (const RigidTransform& motion :
          {RigidTransform{40.0, 0.0, 0.0}, RigidTransform{0.0, -40.0, 0.0},
           RigidTransform{36.0, 34.0, 0.0}}) {
+        const MotionEstimate e = estimate_pair(scene, {}, motion, narrow);
+        EXPECT_TRUE(finite(e.motion));
+        EXPECT_TRUE(!e.ok || e.confidence < 0.3) << motion.dx_px << "," << motion.dy_px;
+    }
+    // Beyond the wide range as well (+-30 analysis px): the same.
+    for (const RigidTransform& motion :
+         {RigidTransform{70.0, 0.0, 0.0}, RigidTransform{0.0, -68.0, 0.0},
+          RigidTransform{66.0, 64.0, 0.0}}) {
         const MotionEstimate e = estimate_pair(scene, {}, motion, block_config());
         EXPECT_TRUE(finite(e.motion));
         EXPECT_TRUE(!e.ok || e.confidence < 0.3) << motion.dx_px << "," << motion.dy_px;
