@@ -268,10 +268,12 @@ bool planner_option(PlannerOptions& o, const std::string& key, double v) {
         o.plan_budget_slack = v;
     else if (key == "causal_trend_share")
         o.causal_trend_share = v;
-    else if (key == "causal_fast_move_factor")
-        o.causal_fast_move_factor = v;
-    else if (key == "causal_fast_move_budget_share")
-        o.causal_fast_move_budget_share = v;
+    else if (key == "fast_move_factor")
+        o.fast_move_factor = v;
+    else if (key == "fast_move_budget_share")
+        o.fast_move_budget_share = v;
+    else if (key == "fast_move_follow_scale")
+        o.fast_move_follow_scale = v;
     else if (key == "causal_offset_fade_frames")
         o.causal_offset_fade_frames = v;
     else if (key == "recorded_horizon_frames")

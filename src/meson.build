@@ -27,6 +27,7 @@ core_sources = files(
   'plan/causal_gimbal.cpp',
   'plan/constrained_planner.cpp',
   'plan/crop_budget.cpp',
+  'plan/fast_move.cpp',
   'plan/window_plan.cpp',
   'plan/path_qp.cpp',
   'warp/affine_compensator.cpp',

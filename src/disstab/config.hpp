@@ -350,14 +350,17 @@ struct PlannerOptions {
     /// sigma, frames, and the share of its lag the straight-line fit buys back.
     double causal_sigma_frames = 30.0;
     double causal_trend_share = 0.3;
-    /// A fast move (whip pan, sudden yaw) at lookahead 0: a frame-to-frame
-    /// corner motion above this many times the typical one and above
-    /// causal_fast_move_budget_share of the budget's margin is let through
-    /// with the correction held (0: never); the held correction then fades
-    /// over causal_offset_fade_frames.
-    double causal_fast_move_factor = 6.0;
-    double causal_fast_move_budget_share = 0.5;
+    /// A fast move (whip pan, sudden yaw; src/plan/fast_move.hpp): a
+    /// frame-to-frame corner motion above fast_move_factor times the typical
+    /// one and above fast_move_budget_share of the budget's margin (factor
+    /// 0: never). At lookahead 0 it is let through with the correction held,
+    /// which then fades over causal_offset_fade_frames; the window plan
+    /// pulls its path to the raw one there fast_move_follow_scale times as
+    /// hard as elsewhere.
+    double fast_move_factor = 6.0;
+    double fast_move_budget_share = 0.5;
     double causal_offset_fade_frames = 30.0;
+    double fast_move_follow_scale = 30.0;
     /// transform-input-mode=resmooth: the frames of the recording each plan looks ahead.
     int recorded_horizon_frames = 90;
 };

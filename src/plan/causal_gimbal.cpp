@@ -1,5 +1,7 @@
 #include "plan/causal_gimbal.hpp"
 
+#include "plan/fast_move.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -37,17 +39,11 @@ void CausalGimbal::reset() {
     motions_.clear();
 }
 
-// How far the frame's corners move between two raw paths, px (the largest
-// corner displacement: translation plus the rotation at the half-diagonal).
-double CausalGimbal::corner_motion_px(const RigidTransform& from, const RigidTransform& to) const {
-    const RigidTransform m = compose(to, inverse(from));
-    const double half_diagonal = 0.5 * std::hypot(double(size_.width), double(size_.height));
-    return std::hypot(m.dx_px, m.dy_px) + std::fabs(m.angle_rad) * half_diagonal;
-}
-
 void CausalGimbal::push(const RigidTransform& raw_path) {
     const bool have_previous = !recent_.empty();
-    const double motion = have_previous ? corner_motion_px(recent_.back(), raw_path) : 0.0;
+    const double half_diagonal = 0.5 * std::hypot(double(size_.width), double(size_.height));
+    const double motion =
+        have_previous ? corner_motion_px(recent_.back(), raw_path, half_diagonal) : 0.0;
     // A fast move: a frame-to-frame motion far above the typical one and a
     // large share of the budget. No causal average can follow it (by the
     // time it has seen the move the correction is at the budget's edge,
@@ -56,10 +52,7 @@ void CausalGimbal::push(const RigidTransform& raw_path) {
     // frame is held, and the average restarts from this frame.
     const double margin =
         budget_.limited ? std::min(budget_.margin_x_px, budget_.margin_y_px) : HUGE_VAL;
-    const bool fast = have_previous && options_.causal_fast_move_factor > 0 &&
-                      typical_motion_px_ > 0 &&
-                      motion > options_.causal_fast_move_factor * typical_motion_px_ &&
-                      motion > options_.causal_fast_move_budget_share * margin;
+    const bool fast = have_previous && is_fast_move(motion, typical_motion_px_, margin, options_);
     if (have_previous && !fast) {
         // The typical motion: the median of the last 30 motions that were not fast.
         motions_.push_back(motion);

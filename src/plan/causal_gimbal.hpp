@@ -13,7 +13,7 @@
 // follows its edge, the virtual gimbal hitting its stop.
 //
 // A fast move (a whip pan, a sudden yaw: a frame-to-frame corner motion
-// over causal_fast_move_factor times the median of the last 30 and over
+// over fast_move_factor times the median of the last 30 and over
 // half the budget's margin) is let through with the previous frame's
 // correction held, and the average restarts from it; the held correction
 // then fades. No causal average can follow such a move: lagging, it hits
@@ -55,7 +55,6 @@ public:
 
 private:
     void commit_next();
-    double corner_motion_px(const RigidTransform& from, const RigidTransform& to) const;
 
     PlannerOptions options_;
     double crop_budget_;

@@ -39,8 +39,11 @@ void build(const PathProblem& pb, Banded& h, std::vector<double>& g) {
         return pb.history[pb.history.size() + std::size_t(k)];
     };
     for (int k = 0; k < n; ++k) {
-        h.a[0][std::size_t(k)] += pb.weights.follow;
-        g[std::size_t(k)] -= pb.weights.follow * pb.ref[std::size_t(k)];
+        const auto& fs = pb.weights.follow_scale;
+        const double f =
+            pb.weights.follow * (std::size_t(k) < fs.size() ? fs[std::size_t(k)] : 1.0);
+        h.a[0][std::size_t(k)] += f;
+        g[std::size_t(k)] -= f * pb.ref[std::size_t(k)];
     }
     const double w[4] = {0, pb.weights.velocity, pb.weights.acceleration, pb.weights.jerk};
     for (int order = 1; order <= kBand; ++order) {

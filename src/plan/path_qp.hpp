@@ -38,6 +38,8 @@ struct PathWeights {
     /// The window plan sets it to make the term a Huber penalty by
     /// iteratively reweighted least squares (window_plan.cpp).
     std::vector<double> acceleration_scale;
+    /// Optional, per frame k: a factor on `follow` there. Empty: 1 everywhere.
+    std::vector<double> follow_scale;
 };
 
 struct PathProblem {

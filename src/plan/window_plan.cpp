@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "plan/fast_move.hpp"
+
 namespace disstab {
 
 PathWeights path_weights(const PlannerOptions& o) {
@@ -13,6 +15,43 @@ PathWeights path_weights(const PlannerOptions& o) {
     w.jerk = o.jerk_weight;
     return w;
 }
+
+namespace {
+
+// The follow term's factor per frame: fast_move_follow_scale on both frames
+// of each fast move (src/plan/fast_move.hpp), 1 elsewhere; empty if there is
+// none. Pulled hard to the raw path there, the plan turns into and out of
+// the move as sharply as the camera did, and spends the frames around it
+// easing its offset from the raw path in and out. bench/smoother-tradeoff's
+// whip-pan, true jitter against the input's 2.88 px: 2.22 -> 1.19 at 15
+// frames of look-ahead, 3.42 -> 1.18 at 30, 3.33 -> 0.92 two-pass (mean of
+// seeds 1-8: 2.67 -> 1.75, 3.70 -> 1.42, 3.64 -> 1.29); no other profile
+// changes on any of those seeds (docs/smoothing.md). The typical motion is
+// the window's median: in a steady pan every frame moves alike, and none is
+// a fast move.
+std::vector<double> fast_move_follow_scale(const std::vector<RigidTransform>& raw,
+                                           const PlannerOptions& options,
+                                           const CropBudget& budget) {
+    const std::size_t n = raw.size();
+    if (!(options.fast_move_follow_scale > 0) || !budget.limited || n < 3) return {};
+    const double half_diagonal = std::hypot(budget.lever_x_px, budget.lever_y_px);
+    std::vector<double> motion(n, 0.0);
+    for (std::size_t k = 1; k < n; ++k)
+        motion[k] = corner_motion_px(raw[k - 1], raw[k], half_diagonal);
+    std::vector<double> sorted(motion.begin() + 1, motion.end());
+    const auto mid = sorted.begin() + std::ptrdiff_t(sorted.size() / 2);
+    std::nth_element(sorted.begin(), mid, sorted.end());
+    const double margin = std::min(budget.margin_x_px, budget.margin_y_px);
+    std::vector<double> scale;
+    for (std::size_t k = 1; k < n; ++k)
+        if (is_fast_move(motion[k], *mid, margin, options)) {
+            if (scale.empty()) scale.assign(n, 1.0);
+            scale[k - 1] = scale[k] = options.fast_move_follow_scale;
+        }
+    return scale;
+}
+
+}  // namespace
 
 std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
                                         const PlannerOptions& options, const CropBudget& budget,
@@ -59,6 +98,8 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
     // at 15 frames of look-ahead: 3.83 -> 3.29 px true jitter at slack 2,
     // two-pass 3.36 -> 2.10; no change where the budget does not bind).
     const double slack = std::max(1.0, options.plan_budget_slack);
+
+    pb.weights.follow_scale = fast_move_follow_scale(raw, options, budget);
 
     // The angle: within its share of the budget around the raw angle.
     const double max_angle =

@@ -310,11 +310,11 @@ TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
     const int n = 240;
     auto plan = [&](const std::vector<RigidTransform>& raw, double factor) {
         StabilizerConfig c = planner_config(0, 0.08);
-        c.planner.causal_fast_move_factor = factor;
+        c.planner.fast_move_factor = factor;
         auto s = make_smoother(c);
         return run(*s, raw);
     };
-    const double factor = PlannerOptions{}.causal_fast_move_factor;
+    const double factor = PlannerOptions{}.fast_move_factor;
     ASSERT_GT(factor, 0);
     {
         const auto poses = synth::camera_path(whip, n);
@@ -336,6 +336,66 @@ TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
         for (std::size_t i = 0; i < raw.size(); ++i) {
             EXPECT_EQ(with[i].dx_px, without[i].dx_px) << "frame " << i;
             EXPECT_EQ(with[i].angle_rad, without[i].angle_rad) << "frame " << i;
+        }
+    }
+}
+
+// The window plan (15 and 30 frames of look-ahead, and the two-pass plan
+// over a recording) pins its path to the raw one on the frames of a fast
+// move (src/plan/fast_move.hpp): rounding a whip pan's start and end, it
+// left the view up to 15 px off the intended one for several frames (on
+// bench/smoother-tradeoff's whip-pan the output was shakier than the input
+// at 30 frames and two-pass). Here it is 0.48-0.52 of the input's true
+// jitter and 0.59-0.72 of the unpinned plan's (asserted: below 0.6 and 0.8),
+// and the mild and strong shake without a whip never trigger it (bit for
+// bit the same plan).
+TEST(WindowPlan, FollowsAFastMoveAndNothingElse) {
+    synth::ShakeProfile mild;
+    mild.jitter_px = 2.0;
+    mild.jitter_deg = 0.25;
+    mild.correlation_frames = 2.0;
+    mild.seed = 515;
+    synth::ShakeProfile whip = mild;
+    whip.whip_start_frame = 80;
+    whip.whip_px_per_frame = {24.0, 2.0};
+    whip.whip_frames = 16;
+    whip.whip_ramp_frames = 3;
+    synth::ShakeProfile strong = mild;
+    strong.jitter_px = 10.0;
+    strong.jitter_deg = 1.5;
+    strong.pan_px_per_frame = {0.5, 0.0};
+    const int n = 240;
+    const double scale = PlannerOptions{}.fast_move_follow_scale;
+    ASSERT_GT(scale, 1.0);
+    for (const int lookahead : {15, 30, -1}) {
+        auto plan = [&](const std::vector<RigidTransform>& raw, double follow_scale) {
+            StabilizerConfig c = planner_config(std::max(lookahead, 0), 0.08);
+            c.planner.fast_move_follow_scale = follow_scale;
+            if (lookahead < 0) return plan_recorded_path(raw, c.planner, 0.08, kSize);
+            auto s = make_smoother(c);
+            return run(*s, raw);
+        };
+        const auto poses = synth::camera_path(whip, n);
+        const auto intended = synth::intended_path(whip, n);
+        const auto raw = raw_path(poses);
+        const auto out = plan(raw, scale);
+        ASSERT_EQ(out.size(), raw.size());
+        const CropBudget budget = CropBudget::for_frame(0.08, kSize);
+        for (std::size_t i = 0; i < out.size(); ++i)
+            EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << "frame " << i;
+        const double input = true_jitter(raw, poses, intended);
+        const double with = true_jitter(out, poses, intended);
+        const double without = true_jitter(plan(raw, 0.0), poses, intended);
+        EXPECT_LT(with, 0.6 * input) << lookahead << ": " << with << " " << without << " " << input;
+        EXPECT_LT(with, 0.8 * without)
+            << lookahead << ": " << with << " " << without << " " << input;
+        for (const auto& profile : {mild, strong}) {
+            const auto r = raw_path(synth::camera_path(profile, n));
+            const auto a = plan(r, scale), b = plan(r, 0.0);
+            for (std::size_t i = 0; i < r.size(); ++i) {
+                EXPECT_EQ(a[i].dx_px, b[i].dx_px) << lookahead << " frame " << i;
+                EXPECT_EQ(a[i].angle_rad, b[i].angle_rad) << lookahead << " frame " << i;
+            }
         }
     }
 }

@@ -42,7 +42,7 @@ double objective(const PathProblem& pb, const std::vector<double>& p) {
 PathProblem random_problem(int n, std::mt19937& rng, double half_width) {
     std::normal_distribution<double> noise(0.0, 5.0);
     PathProblem pb;
-    pb.weights = {1.0, 2.0, 50.0, 100.0, {}};
+    pb.weights = {1.0, 2.0, 50.0, 100.0, {}, {}};
     double walk = 0;
     for (int k = 0; k < n; ++k) {
         walk += noise(rng) * 0.3;
