@@ -101,6 +101,8 @@ int main(int argc, char** argv) {
          GapReference::PrincipalAxes, true, true, DenseFlowKind::DIS},
         {"kmeans [product], kmeans-flow=dis-fine", FlowAggregation::LargestCluster,
          GapReference::PrincipalAxes, true, true, DenseFlowKind::DISFine},
+        {"kmeans [product], kmeans-flow=dis-sparse", FlowAggregation::LargestCluster,
+         GapReference::PrincipalAxes, true, true, DenseFlowKind::DISSparse},
     };
     const Sequence sequences[] = {
         {"static scene", {}},

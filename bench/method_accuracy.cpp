@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
         {"kmeans", MethodKind::KMeans},
         {"kmeans (flow=dis)", MethodKind::KMeans, DenseFlowKind::DIS},
         {"kmeans (flow=dis-fine)", MethodKind::KMeans, DenseFlowKind::DISFine},
+        {"kmeans (flow=dis-sparse)", MethodKind::KMeans, DenseFlowKind::DISSparse},
         {"block", MethodKind::Block},
         {"phase", MethodKind::Phase},
         {"harris", MethodKind::Harris},

@@ -32,6 +32,9 @@ static_assert ((int)GST_DISSTAB_FLOW_DIS == (int)disstab::DenseFlowKind::DIS,
 static_assert ((int)GST_DISSTAB_FLOW_DIS_FINE ==
                    (int)disstab::DenseFlowKind::DISFine,
     "GstDisstabFlow != DenseFlowKind");
+static_assert ((int)GST_DISSTAB_FLOW_DIS_SPARSE ==
+                   (int)disstab::DenseFlowKind::DISSparse,
+    "GstDisstabFlow != DenseFlowKind");
 static_assert ((int)GST_DISSTAB_COMPENSATION_FRAME_TO_FRAME ==
                    (int)disstab::CompensationKind::FrameToFrame,
     "GstDisstabCompensation != CompensationKind");
@@ -165,6 +168,10 @@ gst_disstab_flow_get_type (void)
         "DIS optical flow down to pyramid level 1 (default): as accurate as "
         "Farneback and cheaper (docs/performance.md)",
         "dis-fine" },
+    { GST_DISSTAB_FLOW_DIS_SPARSE,
+        "dis-fine's inverse search with the flow computed only at the sampled "
+        "points: about half the estimate's cost (docs/performance.md)",
+        "dis-sparse" },
     { 0, NULL, NULL },
   };
   static const GType type = g_enum_register_static ("GstDisstabFlow", values);

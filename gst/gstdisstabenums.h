@@ -91,6 +91,9 @@ typedef enum {
  * @GST_DISSTAB_FLOW_DIS_FINE: DIS down to pyramid level 1, the default: as
  *   accurate as Farneback, also with a large moving object, about 3x
  *   faster.
+ * @GST_DISSTAB_FLOW_DIS_SPARSE: the inverse search of dis-fine with its
+ *   flow computed only at the sampled grid points (no dense field): about
+ *   half the estimate's cost (docs/performance.md).
  *
  * The dense flow behind method=kmeans. Numerically identical to
  * disstab::DenseFlowKind.
@@ -99,6 +102,7 @@ typedef enum {
   GST_DISSTAB_FLOW_FARNEBACK = 0,
   GST_DISSTAB_FLOW_DIS = 1,
   GST_DISSTAB_FLOW_DIS_FINE = 2,
+  GST_DISSTAB_FLOW_DIS_SPARSE = 3,
 } GstDisstabFlow;
 
 #define GST_TYPE_DISSTAB_FLOW (gst_disstab_flow_get_type ())

@@ -14,6 +14,7 @@ core_sources = files(
   'estimators/gap_statistic.cpp',
   'estimators/kmeans_2d.cpp',
   'estimators/kmeans_flow_estimator.cpp',
+  'flow/sparse_dis_flow.cpp',
   'estimators/block_matching_estimator.cpp',
   'estimators/phase_correlation_estimator.cpp',
   'estimators/harris_estimator.cpp',

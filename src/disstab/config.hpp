@@ -120,6 +120,9 @@ enum class DenseFlowKind : int {
     /// than Farneback (docs/performance.md) and as accurate with a large
     /// moving object (docs/accuracy.md), where the coarser DIS is not.
     DISFine = 2,
+    /// DIS fine's inverse search (src/flow/sparse_dis_flow.hpp), its flow
+    /// computed only at the sampled grid points instead of densely.
+    DISSparse = 3,
 };
 
 struct FarnebackOptions {

@@ -32,6 +32,7 @@ void KMeansFlowEstimator::make_dis() {
 void KMeansFlowEstimator::reset() {
     make_dis();
     flow_.release();
+    sparse_dis_.reset();
 }
 
 namespace {
@@ -76,7 +77,7 @@ float min_eigen_5x5(const cv::Mat& img, int x, int y) {
 // the sensor noise's, and its flow is as good as any (0.06 px RMS at
 // contrast 0.15, docs/methods.md). A frame where too few points pass is
 // gated against its own noise instead.
-void KMeansFlowEstimator::sample_flow(const cv::Mat& prev_grey) {
+void KMeansFlowEstimator::sample_flow(const cv::Mat& prev_grey, const cv::Mat& curr_grey) {
     // cornerMinEigenVal's units: the mean squared gradient in units of
     // (255 grey levels / 2 px)^2. Convert min_texture, given in
     // (grey levels / px)^2, to those units.
@@ -103,6 +104,21 @@ void KMeansFlowEstimator::sample_flow(const cv::Mat& prev_grey) {
 
     samples_.clear();
     std::size_t k = 0;
+    if (options_.flow == DenseFlowKind::DISSparse) {
+        // The flow only where it is read: at the grid points that passed.
+        sparse_points_.clear();
+        for (int y = border; y < prev_grey.rows - border; y += step)
+            for (int x = border; x < prev_grey.cols - border; x += step)
+                if (grid_texture_[k++] >= threshold) sparse_points_.emplace_back(x, y);
+        sparse_dis_.calc(prev_grey, curr_grey, sparse_points_, sparse_flows_);
+        for (std::size_t i = 0; i < sparse_points_.size(); ++i) {
+            const cv::Point2f f = sparse_flows_[i];
+            if (!std::isfinite(f.x) || !std::isfinite(f.y)) continue;
+            samples_.points.emplace_back(sparse_points_[i].x, sparse_points_[i].y);
+            samples_.flows.emplace_back(f.x, f.y);
+        }
+        return;
+    }
     for (int y = border; y < prev_grey.rows - border; y += step) {
         const cv::Point2f* f = flow_.ptr<cv::Point2f>(y);
         for (int x = border; x < prev_grey.cols - border; x += step) {
@@ -258,10 +274,10 @@ MotionEstimate KMeansFlowEstimator::estimate(const cv::Mat& prev_grey, const cv:
             dis_size_ = prev_grey.size();
         }
         dis_->calc(prev_grey, curr_grey, flow_);
-    } else
+    } else if (options_.flow != DenseFlowKind::DISSparse)
         cv::calcOpticalFlowFarneback(prev_grey, curr_grey, flow_, fb.pyr_scale, fb.levels,
                                      fb.window_px, fb.iterations, fb.poly_n, fb.poly_sigma, 0);
-    sample_flow(prev_grey);
+    sample_flow(prev_grey, curr_grey);
     const int n = int(samples_.size());
     if (n < options_.min_support) return result;
 

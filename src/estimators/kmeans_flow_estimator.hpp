@@ -12,6 +12,7 @@
 #include "disstab/config.hpp"
 #include "disstab/motion_estimator.hpp"
 #include "estimators/rigid_fit.hpp"
+#include "flow/sparse_dis_flow.hpp"
 
 namespace disstab {
 
@@ -25,7 +26,7 @@ public:
 
 private:
     void make_dis();
-    void sample_flow(const cv::Mat& prev_grey);
+    void sample_flow(const cv::Mat& prev_grey, const cv::Mat& curr_grey);
     /// Members of the winning cluster; `start` receives its motion, the
     /// starting point of the final fit.
     std::vector<int> largest_cluster(const RigidTransform& global, const cv::Point2d& centre,
@@ -44,6 +45,9 @@ private:
     Correspondences lk_tracks_;
     cv::Ptr<cv::DISOpticalFlow> dis_;  ///< flow=dis and dis-fine only
     cv::Size dis_size_;                ///< the frame size dis_ last ran on
+    SparseDisFlow sparse_dis_;         ///< flow=dis-sparse only
+    std::vector<cv::Point> sparse_points_;
+    std::vector<cv::Point2f> sparse_flows_;
     cv::Mat flow_, texture_;           // reused between frames: no per-frame allocation
     std::vector<float> grid_texture_;  // sample_flow: each grid point's min eigenvalue
     Correspondences samples_;

@@ -285,7 +285,7 @@ GST_END_TEST;
 // 4. Motion messages: all fields, timestamps, and the estimate vs the truth,
 // for each dense flow of method=kmeans (the default method).
 
-const char* const kKMeansFlows[] = {"farneback", "dis", "dis-fine"};
+const char* const kKMeansFlows[] = {"farneback", "dis", "dis-fine", "dis-sparse"};
 
 GST_START_TEST(test_motion_messages) {
     const int n = 30;

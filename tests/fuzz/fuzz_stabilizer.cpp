@@ -138,7 +138,7 @@ StabilizerConfig decode_config(FuzzedDataProvider& in) {
     c.reference.min_confidence = in.ConsumeFloatingPointInRange(0.0, 1.0);
     c.reference.max_offset_fraction = in.ConsumeFloatingPointInRange(0.0, 1.0);
     c.kmeans.flow =
-        static_cast<DenseFlowKind>(in.ConsumeIntegralInRange(0, int(DenseFlowKind::DISFine)));
+        static_cast<DenseFlowKind>(in.ConsumeIntegralInRange(0, int(DenseFlowKind::DISSparse)));
     c.kmeans.dis_preset = in.ConsumeIntegralInRange(0, 2);
     c.kalman.process_noise = edgy(in, 1e-6, 1.0);
     c.kalman.measurement_noise = edgy(in, 1e-3, 100.0);

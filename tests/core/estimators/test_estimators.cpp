@@ -153,6 +153,9 @@ INSTANTIATE_TEST_SUITE_P(KMeans, EstimatorRecoversMotion,
 // flow=dis-fine (DIS down to pyramid level 1) meets the same tolerances.
 INSTANTIATE_TEST_SUITE_P(KMeansDisFine, EstimatorRecoversMotion,
                          ::testing::ValuesIn(kmeans_pairs(DenseFlowKind::DISFine)));
+// flow=dis-sparse (dis-fine's search, the flow at the grid points only): the same.
+INSTANTIATE_TEST_SUITE_P(KMeansDisSparse, EstimatorRecoversMotion,
+                         ::testing::ValuesIn(kmeans_pairs(DenseFlowKind::DISSparse)));
 INSTANTIATE_TEST_SUITE_P(Block, EstimatorRecoversMotion, ::testing::ValuesIn(block_pairs()));
 INSTANTIATE_TEST_SUITE_P(Phase, EstimatorRecoversMotion, ::testing::ValuesIn(phase_pairs()));
 INSTANTIATE_TEST_SUITE_P(Harris, EstimatorRecoversMotion, ::testing::ValuesIn(harris_pairs()));
@@ -203,6 +206,9 @@ INSTANTIATE_TEST_SUITE_P(KMeans, EstimatorFollowsShakySequence,
                          ::testing::Values(two_objects_case(estimation_only(MethodKind::KMeans))));
 INSTANTIATE_TEST_SUITE_P(KMeansDisFine, EstimatorFollowsShakySequence,
                          ::testing::Values(two_objects_case(kmeans_with(DenseFlowKind::DISFine))));
+INSTANTIATE_TEST_SUITE_P(
+    KMeansDisSparse, EstimatorFollowsShakySequence,
+    ::testing::Values(two_objects_case(kmeans_with(DenseFlowKind::DISSparse))));
 INSTANTIATE_TEST_SUITE_P(Block, EstimatorFollowsShakySequence,
                          ::testing::Values(two_objects_case(estimation_only(MethodKind::Block))));
 INSTANTIATE_TEST_SUITE_P(Phase, EstimatorFollowsShakySequence,

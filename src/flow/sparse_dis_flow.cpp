@@ -1,0 +1,439 @@
+#include "flow/sparse_dis_flow.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+
+#include "util/cpu_dispatch.hpp"
+
+namespace disstab {
+
+namespace {
+
+constexpr int kPatch = 8;    // DIS's patch size (OpenCV's default; the vector code assumes 8)
+constexpr int kStride = 4;   // distance between patches: each pixel is in up to 2x2 of them
+constexpr int kBorder = 16;  // replicated border of curr: a patch may start 7 px outside
+constexpr float kEps = 0.001f;
+constexpr float kInf = 1e10f;
+
+}  // namespace
+
+// The patch arithmetic in eight-wide vectors (GCC vector extensions: AVX2 in
+// the AVX2 clone, two SSE halves in the baseline one; element-wise IEEE
+// operations and a fixed reduction order, so both give the same numbers).
+namespace sparse_dis_detail {
+
+// The helpers below take and return vectors; they are always inlined into
+// the two clones, so the baseline's ABI for 32-byte vectors never applies.
+// (GCC reports it at the end of the file, so the pragma stays on to there.)
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+using v8 = float __attribute__((vector_size(32)));
+
+__attribute__((always_inline)) inline v8 load8(const float* p) {
+    v8 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+__attribute__((always_inline)) inline v8 splat(float x) { return v8{x, x, x, x, x, x, x, x}; }
+__attribute__((always_inline)) inline float sum8(v8 v) { return ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7])); }
+
+/// A search level as the inverse search sees it.
+struct LevelView {
+    int w, h, ws, hs;
+    const float *i0, *gx, *gy;  // stride w
+    const float* i1;            // stride w + 2 * kBorder: curr with its border
+    const float *txx, *tyy, *txy, *tx, *ty;
+    float *ux, *uy;
+    const float *cand_x, *cand_y;  // temporal candidates per patch, or null
+};
+
+/// Mean-normalised SSD between prev's patch at (x0, y0) and curr's at
+/// (x0 + u, y0 + v), bilinear; with the gradient sums of the Gauss-Newton
+/// step when `grad`.
+template <bool grad>
+__attribute__((always_inline)) inline float patch_cost(const LevelView& l, int x0, int y0, float u, float v, float& dux,
+                        float& duy) {
+    const int s1 = l.w + 2 * kBorder;
+    // Where the patch starts in curr: kept within one patch of the frame
+    // (the border is replicated), as OpenCV does.
+    const float yi = std::min(std::max(y0 + v, float(1 - kPatch)), float(l.h - 1));
+    const float xi = std::min(std::max(x0 + u, float(1 - kPatch)), float(l.w - 1));
+    const float fy0 = std::floor(yi), fx0 = std::floor(xi);
+    const float fy = yi - fy0, fx = xi - fx0;
+    const float* p1 = l.i1 + (int(fy0) + kBorder) * s1 + (int(fx0) + kBorder);
+    const float* p0 = l.i0 + y0 * l.w + x0;
+    const v8 wx0 = splat(1 - fx), wx1 = splat(fx), wy0 = splat(1 - fy), wy1 = splat(fy);
+    v8 above = load8(p1) * wx0 + load8(p1 + 1) * wx1;
+    v8 sd = splat(0), sdd = splat(0), sx = splat(0), sy = splat(0);
+    for (int r = 0; r < kPatch; ++r) {
+        p1 += s1;
+        const v8 below = load8(p1) * wx0 + load8(p1 + 1) * wx1;
+        const v8 d = above * wy0 + below * wy1 - load8(p0 + r * l.w);
+        above = below;
+        sd += d;
+        sdd += d * d;
+        if (grad) {
+            sx += d * load8(l.gx + (y0 + r) * l.w + x0);
+            sy += d * load8(l.gy + (y0 + r) * l.w + x0);
+        }
+    }
+    constexpr float n = float(kPatch * kPatch);
+    const float sum_d = sum8(sd);
+    if (grad) {
+        const int k = (y0 / kStride) * l.ws + x0 / kStride;
+        dux = sum8(sx) - sum_d * l.tx[k] / n;
+        duy = sum8(sy) - sum_d * l.ty[k] / n;
+    }
+    return sum8(sdd) - sum_d * sum_d / n;
+}
+
+/// Gradient sums of every patch (the structure tensor of the Gauss-Newton
+/// step, and the sums patch mean normalisation subtracts).
+DISSTAB_AVX2_CLONES
+void patch_tensors(const float* gx, const float* gy, int w, int ws, int hs, float* txx, float* tyy,
+                   float* txy, float* tx, float* ty) {
+    for (int is = 0; is < hs; ++is)
+        for (int js = 0; js < ws; ++js) {
+            v8 a = splat(0), b = splat(0), c = splat(0), d = splat(0), e = splat(0);
+            for (int r = 0; r < kPatch; ++r) {
+                const v8 x = load8(gx + (is * kStride + r) * w + js * kStride);
+                const v8 y = load8(gy + (is * kStride + r) * w + js * kStride);
+                a += x * x;
+                b += y * y;
+                c += x * y;
+                d += x;
+                e += y;
+            }
+            const int k = is * ws + js;
+            txx[k] = sum8(a);
+            tyy[k] = sum8(b);
+            txy[k] = sum8(c);
+            tx[k] = sum8(d);
+            ty[k] = sum8(e);
+        }
+}
+
+/// One level's inverse search (Kroeger et al. 2016, section 2.1; OpenCV's
+/// sweep order): each patch starts from the coarser level's flow already in
+/// ux/uy, takes the best of it, the temporal candidate and the neighbours
+/// already visited in this sweep, then descends on the patch SSD; the sweeps
+/// alternate direction, and propagation stays inside a stripe of patch rows.
+DISSTAB_AVX2_CLONES
+void inverse_search(const LevelView& l, int iterations, int passes, int stripes,
+                    float step_scale) {
+    const int inner = iterations / std::max(1, passes);
+    const int stripe_rows = (l.hs + stripes - 1) / stripes;
+    float dux = 0, duy = 0;
+    for (int pass = 0; pass < passes; ++pass) {
+        const int dir = pass % 2 == 0 ? 1 : -1;
+        for (int s = 0; s < stripes; ++s) {
+            const int lo = std::min(s * stripe_rows, l.hs), hi = std::min((s + 1) * stripe_rows, l.hs);
+            if (lo >= hi) continue;
+            const int is0 = dir > 0 ? lo : hi - 1, is1 = dir > 0 ? hi : lo - 1;
+            const int js0 = dir > 0 ? 0 : l.ws - 1, js1 = dir > 0 ? l.ws : -1;
+            for (int is = is0; is != is1; is += dir)
+                for (int js = js0; js != js1; js += dir) {
+                    const int k = is * l.ws + js;
+                    const int x0 = js * kStride, y0 = is * kStride;
+                    float& u = l.ux[k];
+                    float& v = l.uy[k];
+                    float best = patch_cost<false>(l, x0, y0, u, v, dux, duy);
+                    if (l.cand_x) {
+                        const float c = patch_cost<false>(l, x0, y0, l.cand_x[k], l.cand_y[k], dux, duy);
+                        if (c < best) {
+                            best = c;
+                            u = l.cand_x[k];
+                            v = l.cand_y[k];
+                        }
+                    }
+                    if (js != js0) {
+                        const int n = k - dir;
+                        const float c = patch_cost<false>(l, x0, y0, l.ux[n], l.uy[n], dux, duy);
+                        if (c < best) {
+                            best = c;
+                            u = l.ux[n];
+                            v = l.uy[n];
+                        }
+                    }
+                    if (is != is0) {
+                        const int n = k - dir * l.ws;
+                        const float c = patch_cost<false>(l, x0, y0, l.ux[n], l.uy[n], dux, duy);
+                        if (c < best) {
+                            best = c;
+                            u = l.ux[n];
+                            v = l.uy[n];
+                        }
+                    }
+                    float det = l.txx[k] * l.tyy[k] - l.txy[k] * l.txy[k];
+                    if (std::fabs(det) < kEps) det = kEps;
+                    const float h11 = step_scale * l.tyy[k] / det, h12 = -step_scale * l.txy[k] / det,
+                                h22 = step_scale * l.txx[k] / det;
+                    float cu = u, cv = v, last = kInf;
+                    for (int t = 0; t < inner; ++t) {
+                        const float ssd = patch_cost<true>(l, x0, y0, cu, cv, dux, duy);
+                        cu -= h11 * dux + h12 * duy;
+                        cv -= h12 * dux + h22 * duy;
+                        // Stop when the patch distance stops falling (OpenCV's
+                        // rule: the step just taken is kept).
+                        if (ssd >= last) break;
+                        last = ssd;
+                    }
+                    // A descent that ran off further than a patch from where
+                    // it started found something else: keep the start.
+                    if (std::hypot(cu - u, cv - v) <= float(kPatch)) {
+                        u = cu;
+                        v = cv;
+                    }
+                }
+        }
+    }
+}
+
+
+
+}  // namespace sparse_dis_detail
+
+using sparse_dis_detail::LevelView;
+
+SparseDisFlow::SparseDisFlow(const SparseDisOptions& options) : options_(options) {}
+
+void SparseDisFlow::reset() {
+    last_curr_.release();
+    prev_ux_.clear();
+    prev_uy_.clear();
+    prev_ws_ = prev_hs_ = 0;
+    prev_size_ = {};
+}
+
+// The pyramid of OpenCV's DIS: the finest level by an area average of the
+// frame, each coarser one half the one below. The previous pair's curr is
+// usually this pair's prev (a stream): its pyramid is kept, and reused when
+// the bytes are the same.
+void SparseDisFlow::build_pyramids(const cv::Mat& prev, const cv::Mat& curr, int levels) {
+    const bool reuse = !last_curr_.empty() && last_curr_.size() == prev.size() &&
+                       int(curr_pyr_.size()) == levels + 1 && prev.isContinuous() &&
+                       last_curr_.isContinuous() &&
+                       std::memcmp(last_curr_.data, prev.data, prev.total()) == 0;
+    if (reuse)
+        std::swap(prev_pyr_, curr_pyr_);
+    prev_pyr_.resize(levels + 1);
+    curr_pyr_.resize(levels + 1);
+    const int fraction = 1 << finest_;
+    for (int which = reuse ? 1 : 0; which < 2; ++which) {
+        const cv::Mat& frame = which == 0 ? prev : curr;
+        std::vector<cv::Mat>& pyr = which == 0 ? prev_pyr_ : curr_pyr_;
+        if (finest_ == 0)
+            frame.copyTo(pyr[0]);
+        else
+            cv::resize(frame, pyr[finest_], cv::Size(frame.cols / fraction, frame.rows / fraction), 0,
+                       0, cv::INTER_AREA);
+        for (int l = finest_ + 1; l <= levels; ++l)
+            cv::resize(pyr[l - 1], pyr[l], cv::Size(pyr[l - 1].cols / 2, pyr[l - 1].rows / 2), 0, 0,
+                       cv::INTER_AREA);
+    }
+    curr.copyTo(last_curr_);
+}
+
+void SparseDisFlow::prepare_level(int level) {
+    Level& l = levels_[level];
+    const cv::Mat& i0 = prev_pyr_[level];
+    l.w = i0.cols;
+    l.h = i0.rows;
+    l.ws = 1 + (l.w - kPatch) / kStride;
+    l.hs = 1 + (l.h - kPatch) / kStride;
+    i0.convertTo(l.i0f, CV_32F);
+    cv::Mat gx16, gy16;
+    cv::spatialGradient(i0, gx16, gy16);  // 3x3 Sobel, as OpenCV's DIS (unnormalised)
+    gx16.convertTo(l.gx, CV_32F);
+    gy16.convertTo(l.gy, CV_32F);
+    cv::Mat ext;
+    cv::copyMakeBorder(curr_pyr_[level], ext, kBorder, kBorder, kBorder, kBorder,
+                       cv::BORDER_REPLICATE);
+    ext.convertTo(l.i1f, CV_32F);
+    const std::size_t n = std::size_t(l.ws) * l.hs;
+    for (auto* v : {&l.txx, &l.tyy, &l.txy, &l.tx, &l.ty, &l.ux, &l.uy}) v->resize(n);
+    sparse_dis_detail::patch_tensors(l.gx.ptr<float>(), l.gy.ptr<float>(), l.w, l.ws, l.hs,
+                                     l.txx.data(), l.tyy.data(), l.txy.data(), l.tx.data(),
+                                     l.ty.data());
+}
+
+// The dense flow of a level at one pixel, DIS's densification (eq. 3 of the
+// paper): the flows of the patches that cover it, each weighted by how well
+// it explains this pixel, 1 / max(1, |curr(p + u) - prev(p)|).
+cv::Point2f SparseDisFlow::dense_at(const Level& l, int x, int y) const {
+    auto range = [](int p, int size_patches) {
+        const int hi = std::min(size_patches - 1, p / kStride);
+        int lo = p >= kPatch ? (p - kPatch) / kStride + 1 : 0;
+        return cv::Point(std::min(lo, hi), hi);
+    };
+    const cv::Point ri = range(y, l.hs), rj = range(x, l.ws);
+    const int s1 = l.w + 2 * kBorder;
+    const float* i1 = l.i1f.ptr<float>(kBorder) + kBorder;
+    const float i0 = l.i0f.ptr<float>(y)[x];
+    float su = 0, sv = 0, sw = 0;
+    for (int is = ri.x; is <= ri.y; ++is)
+        for (int js = rj.x; js <= rj.y; ++js) {
+            const int k = is * l.ws + js;
+            const float xm = std::min(std::max(x + l.ux[k], 0.0f), l.w - 1.0f - kEps);
+            const float ym = std::min(std::max(y + l.uy[k], 0.0f), l.h - 1.0f - kEps);
+            const int xl = int(xm), yl = int(ym);
+            const float fx = xm - xl, fy = ym - yl;
+            const float* r0 = i1 + yl * s1 + xl;
+            const float* r1 = r0 + s1;
+            const float interp =
+                (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+            const float wgt = 1.0f / std::max(1.0f, std::fabs(interp - i0));
+            su += wgt * l.ux[k];
+            sv += wgt * l.uy[k];
+            sw += wgt;
+        }
+    return {su / sw, sv / sw};
+}
+
+// The coarse level's dense flow resized (bilinear, cv::resize's pixel
+// centres and edge clamping) to a w x h grid, read at (x, y) of that grid:
+// only the (up to) four dense pixels it needs are densified.
+cv::Point2f SparseDisFlow::upsampled(const Level& coarse, int w, int h, float x, float y) const {
+    auto axis = [](float p, int dst, int src, int& i0, float& f) {
+        const float s = (p + 0.5f) * (float(src) / float(dst)) - 0.5f;
+        i0 = int(std::floor(s));
+        f = s - float(i0);
+        if (i0 < 0) {
+            i0 = 0;
+            f = 0;
+        }
+        if (i0 + 1 >= src) {
+            i0 = src - 1;
+            f = 0;
+        }
+    };
+    int xi, yi;
+    float fx, fy;
+    axis(x, w, coarse.w, xi, fx);
+    axis(y, h, coarse.h, yi, fy);
+    cv::Point2f top = dense_at(coarse, xi, yi);
+    if (fx > 0) top = (1 - fx) * top + fx * dense_at(coarse, xi + 1, yi);
+    if (fy > 0) {
+        cv::Point2f bottom = dense_at(coarse, xi, yi + 1);
+        if (fx > 0) bottom = (1 - fx) * bottom + fx * dense_at(coarse, xi + 1, yi + 1);
+        top = (1 - fy) * top + fy * bottom;
+    }
+    return top;
+}
+
+// The previous pair's flow at (x, y) of a level: its finest-level patch
+// flows, bilinear between patch centres, in that level's pixels. OpenCV's
+// DIS takes these from the dense flow it was handed (the previous pair's).
+cv::Point2f SparseDisFlow::temporal_at(int level, float x, float y) const {
+    const float to_finest = float(1 << (level - finest_));
+    auto axis = [&](float p, int n, int& i0, float& f) {
+        const float q = ((p + 0.5f) * to_finest - 0.5f - kPatch / 2) / kStride;
+        const float c = std::min(std::max(q, 0.0f), float(n - 1));
+        i0 = std::min(int(c), n - 1);
+        f = c - float(i0);
+        if (i0 + 1 >= n) f = 0;
+    };
+    int xi, yi;
+    float fx, fy;
+    axis(x, prev_ws_, xi, fx);
+    axis(y, prev_hs_, yi, fy);
+    auto at = [&](int i, int j) {
+        const int k = i * prev_ws_ + j;
+        return cv::Point2f(prev_ux_[k], prev_uy_[k]);
+    };
+    cv::Point2f v = (1 - fy) * ((1 - fx) * at(yi, xi) + fx * at(yi, std::min(xi + 1, prev_ws_ - 1))) +
+                    fy * ((1 - fx) * at(std::min(yi + 1, prev_hs_ - 1), xi) +
+                          fx * at(std::min(yi + 1, prev_hs_ - 1), std::min(xi + 1, prev_ws_ - 1)));
+    return v * (1.0f / to_finest);
+}
+
+void SparseDisFlow::calc(const cv::Mat& prev, const cv::Mat& curr,
+                         const std::vector<cv::Point>& points, std::vector<cv::Point2f>& flows) {
+    CV_Assert(prev.type() == CV_8UC1 && curr.type() == CV_8UC1 && prev.size() == curr.size());
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    flows.assign(points.size(), cv::Point2f(nan, nan));
+    finest_ = std::max(0, options_.finest_level);
+    const int fraction = 1 << finest_;
+    if (prev.cols / fraction < kPatch || prev.rows / fraction < kPatch) return;
+    // OpenCV's number of levels: a quarter of the frame's width at the
+    // coarsest, which keeps a patch's size.
+    coarsest_ = std::min(int(std::log(std::max(prev.cols, prev.rows) / (4.0 * kPatch)) / std::log(2.0) + 0.5),
+                         int(std::log(std::min(prev.cols, prev.rows) / double(kPatch)) / std::log(2.0)));
+    coarsest_ = std::max(coarsest_, finest_);
+    const cv::Mat p = prev.isContinuous() ? prev : prev.clone();
+    const cv::Mat c = curr.isContinuous() ? curr : curr.clone();
+    build_pyramids(p, c, coarsest_);
+    levels_.resize(coarsest_ + 1);
+
+    const bool temporal = options_.temporal_candidates && !prev_ux_.empty() && prev_size_ == prev.size();
+    std::vector<float> cand_x, cand_y;
+    for (int level = coarsest_; level >= finest_; --level) {
+        prepare_level(level);
+        Level& l = levels_[level];
+        const int n = l.ws * l.hs;
+        if (level == coarsest_) {
+            std::fill(l.ux.begin(), l.ux.end(), 0.0f);
+            std::fill(l.uy.begin(), l.uy.end(), 0.0f);
+        } else {
+            // Each patch starts from the coarser level's flow at its centre
+            // (OpenCV reads the upsampled flow at the patch's corner plus
+            // half a patch), doubled to this level's pixels.
+            const Level& coarse = levels_[level + 1];
+            for (int is = 0; is < l.hs; ++is)
+                for (int js = 0; js < l.ws; ++js) {
+                    const cv::Point2f f = upsampled(coarse, l.w, l.h, float(js * kStride + kPatch / 2),
+                                                    float(is * kStride + kPatch / 2));
+                    l.ux[is * l.ws + js] = 2 * f.x;
+                    l.uy[is * l.ws + js] = 2 * f.y;
+                }
+        }
+        if (temporal) {
+            cand_x.resize(n);
+            cand_y.resize(n);
+            for (int is = 0; is < l.hs; ++is)
+                for (int js = 0; js < l.ws; ++js) {
+                    const cv::Point2f t = temporal_at(level, float(js * kStride + kPatch / 2),
+                                                      float(is * kStride + kPatch / 2));
+                    cand_x[is * l.ws + js] = t.x;
+                    cand_y[is * l.ws + js] = t.y;
+                }
+        }
+        const LevelView view{l.w,
+                             l.h,
+                             l.ws,
+                             l.hs,
+                             l.i0f.ptr<float>(),
+                             l.gx.ptr<float>(),
+                             l.gy.ptr<float>(),
+                             l.i1f.ptr<float>(),
+                             l.txx.data(),
+                             l.tyy.data(),
+                             l.txy.data(),
+                             l.tx.data(),
+                             l.ty.data(),
+                             l.ux.data(),
+                             l.uy.data(),
+                             temporal ? cand_x.data() : nullptr,
+                             temporal ? cand_y.data() : nullptr};
+        sparse_dis_detail::inverse_search(view, options_.iterations, options_.passes,
+                                          std::max(1, options_.stripes), options_.step_scale);
+    }
+
+    const Level& f = levels_[finest_];
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const cv::Point q = points[i];
+        if (q.x < 0 || q.y < 0 || q.x >= prev.cols || q.y >= prev.rows) continue;
+        flows[i] = float(fraction) * upsampled(f, prev.cols, prev.rows, float(q.x), float(q.y));
+    }
+    prev_ux_ = f.ux;
+    prev_uy_ = f.uy;
+    prev_ws_ = f.ws;
+    prev_hs_ = f.hs;
+    prev_size_ = prev.size();
+}
+
+}  // namespace disstab

@@ -1,0 +1,75 @@
+// DIS optical flow evaluated only where it is read: the patch inverse search
+// of Kroeger, Timofte, Dai and Van Gool, "Fast Optical Flow using Dense
+// Inverse Search", ECCV 2016, with the settings of OpenCV's ultrafast preset
+// (patch 8 px, stride 4 px, 12 gradient-descent iterations in two passes,
+// spatial propagation, patch mean normalisation, the previous pair's flow as
+// temporal candidates), but with a sparse densification: the dense flow of a
+// level is computed only at the pixels the next level's patch centres read,
+// and at the finest level only at the requested points. cv::DISOpticalFlow
+// densifies every pixel of every level and upsamples the result to the
+// frame, although method=kmeans reads it on an 8-pixel grid
+// (docs/performance.md, issue 14).
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace disstab {
+
+struct SparseDisOptions {
+    int finest_level = 1;        ///< pyramid level of the last search (0: full resolution)
+    int iterations = 12;         ///< gradient-descent iterations per patch, over the passes
+    int passes = 2;              ///< forward and backward sweeps per level
+    int stripes = 8;             ///< spatial propagation stays inside a stripe of patch rows
+    bool temporal_candidates = true;  ///< try the previous pair's flow at each patch
+    /// Gauss-Newton step as a share of OpenCV's: its gradients are unnormalised
+    /// Sobel (8x the derivative), which makes its step an eighth of the
+    /// Gauss-Newton one; 1 keeps OpenCV's.
+    float step_scale = 1.0f;
+};
+
+class SparseDisFlow {
+public:
+    explicit SparseDisFlow(const SparseDisOptions& options = {});
+
+    /// Flow from prev to curr (prev(p) ~ curr(p + flow)) at the integer pixel
+    /// positions `points` of the frame, as cv::DISOpticalFlow's upsampled
+    /// dense flow would have it there. Both frames CV_8UC1, one size. A frame
+    /// too small for one patch at the finest level gives NaN flows.
+    void calc(const cv::Mat& prev, const cv::Mat& curr, const std::vector<cv::Point>& points,
+              std::vector<cv::Point2f>& flows);
+
+    /// Forgets the previous pair (its flow, the temporal candidates, and its
+    /// pyramid).
+    void reset();
+
+private:
+    struct Level {
+        int w = 0, h = 0, ws = 0, hs = 0;
+        cv::Mat i0f, gx, gy;  ///< prev as float, its Sobel gradients (CV_32F)
+        cv::Mat i1f;          ///< curr as float, with a replicated border
+        std::vector<float> txx, tyy, txy, tx, ty;  ///< per patch: gradient sums
+        std::vector<float> ux, uy;                 ///< per patch: the flow
+    };
+
+    void build_pyramids(const cv::Mat& prev, const cv::Mat& curr, int levels);
+    void prepare_level(int level);
+    void init_level(int level);
+    void search_level(int level);
+    cv::Point2f dense_at(const Level& l, int x, int y) const;
+    cv::Point2f upsampled(const Level& coarse, int w, int h, float x, float y) const;
+    cv::Point2f temporal_at(int level, float x, float y) const;
+
+    SparseDisOptions options_;
+    int finest_ = 1, coarsest_ = 1;
+    std::vector<cv::Mat> prev_pyr_, curr_pyr_;  ///< CV_8U, index = level (from finest_)
+    cv::Mat last_curr_;                         ///< the previous pair's curr, to reuse its pyramid
+    std::vector<Level> levels_;
+    // The previous pair's finest-level patch flows (temporal candidates).
+    std::vector<float> prev_ux_, prev_uy_;
+    int prev_ws_ = 0, prev_hs_ = 0;
+    cv::Size prev_size_;
+};
+
+}  // namespace disstab
