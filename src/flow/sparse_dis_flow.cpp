@@ -38,8 +38,12 @@ __attribute__((always_inline)) inline v8 load8(const float* p) {
     std::memcpy(&v, p, sizeof v);
     return v;
 }
-__attribute__((always_inline)) inline v8 splat(float x) { return v8{x, x, x, x, x, x, x, x}; }
-__attribute__((always_inline)) inline float sum8(v8 v) { return ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7])); }
+__attribute__((always_inline)) inline v8 splat(float x) {
+    return v8{x, x, x, x, x, x, x, x};
+}
+__attribute__((always_inline)) inline float sum8(v8 v) {
+    return ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
+}
 
 /// A search level as the inverse search sees it.
 struct LevelView {
@@ -55,8 +59,8 @@ struct LevelView {
 /// (x0 + u, y0 + v), bilinear; with the gradient sums of the Gauss-Newton
 /// step when `grad`.
 template <bool grad>
-__attribute__((always_inline)) inline float patch_cost(const LevelView& l, int x0, int y0, float u, float v, float& dux,
-                        float& duy) {
+__attribute__((always_inline)) inline float patch_cost(const LevelView& l, int x0, int y0, float u,
+                                                       float v, float& dux, float& duy) {
     const int s1 = l.w + 2 * kBorder;
     // Where the patch starts in curr: kept within one patch of the frame
     // (the border is replicated), as OpenCV does.
@@ -123,15 +127,15 @@ void patch_tensors(const float* gx, const float* gy, int w, int ws, int hs, floa
 /// already visited in this sweep, then descends on the patch SSD; the sweeps
 /// alternate direction, and propagation stays inside a stripe of patch rows.
 DISSTAB_AVX2_CLONES
-void inverse_search(const LevelView& l, int iterations, int passes, int stripes,
-                    float step_scale) {
+void inverse_search(const LevelView& l, int iterations, int passes, int stripes, float step_scale) {
     const int inner = iterations / std::max(1, passes);
     const int stripe_rows = (l.hs + stripes - 1) / stripes;
     float dux = 0, duy = 0;
     for (int pass = 0; pass < passes; ++pass) {
         const int dir = pass % 2 == 0 ? 1 : -1;
         for (int s = 0; s < stripes; ++s) {
-            const int lo = std::min(s * stripe_rows, l.hs), hi = std::min((s + 1) * stripe_rows, l.hs);
+            const int lo = std::min(s * stripe_rows, l.hs),
+                      hi = std::min((s + 1) * stripe_rows, l.hs);
             if (lo >= hi) continue;
             const int is0 = dir > 0 ? lo : hi - 1, is1 = dir > 0 ? hi : lo - 1;
             const int js0 = dir > 0 ? 0 : l.ws - 1, js1 = dir > 0 ? l.ws : -1;
@@ -143,7 +147,8 @@ void inverse_search(const LevelView& l, int iterations, int passes, int stripes,
                     float& v = l.uy[k];
                     float best = patch_cost<false>(l, x0, y0, u, v, dux, duy);
                     if (l.cand_x) {
-                        const float c = patch_cost<false>(l, x0, y0, l.cand_x[k], l.cand_y[k], dux, duy);
+                        const float c =
+                            patch_cost<false>(l, x0, y0, l.cand_x[k], l.cand_y[k], dux, duy);
                         if (c < best) {
                             best = c;
                             u = l.cand_x[k];
@@ -170,7 +175,8 @@ void inverse_search(const LevelView& l, int iterations, int passes, int stripes,
                     }
                     float det = l.txx[k] * l.tyy[k] - l.txy[k] * l.txy[k];
                     if (std::fabs(det) < kEps) det = kEps;
-                    const float h11 = step_scale * l.tyy[k] / det, h12 = -step_scale * l.txy[k] / det,
+                    const float h11 = step_scale * l.tyy[k] / det,
+                                h12 = -step_scale * l.txy[k] / det,
                                 h22 = step_scale * l.txx[k] / det;
                     float cu = u, cv = v, last = kInf;
                     for (int t = 0; t < inner; ++t) {
@@ -193,8 +199,6 @@ void inverse_search(const LevelView& l, int iterations, int passes, int stripes,
     }
 }
 
-
-
 }  // namespace sparse_dis_detail
 
 using sparse_dis_detail::LevelView;
@@ -203,10 +207,9 @@ SparseDisFlow::SparseDisFlow(const SparseDisOptions& options) : options_(options
 
 void SparseDisFlow::reset() {
     last_curr_.release();
-    prev_ux_.clear();
-    prev_uy_.clear();
-    prev_ws_ = prev_hs_ = 0;
-    prev_size_ = {};
+    cand_x_.clear();
+    cand_y_.clear();
+    cand_frame_ = {};
 }
 
 // The pyramid of OpenCV's DIS: the finest level by an area average of the
@@ -218,8 +221,7 @@ void SparseDisFlow::build_pyramids(const cv::Mat& prev, const cv::Mat& curr, int
                        int(curr_pyr_.size()) == levels + 1 && prev.isContinuous() &&
                        last_curr_.isContinuous() &&
                        std::memcmp(last_curr_.data, prev.data, prev.total()) == 0;
-    if (reuse)
-        std::swap(prev_pyr_, curr_pyr_);
+    if (reuse) std::swap(prev_pyr_, curr_pyr_);
     prev_pyr_.resize(levels + 1);
     curr_pyr_.resize(levels + 1);
     const int fraction = 1 << finest_;
@@ -229,8 +231,8 @@ void SparseDisFlow::build_pyramids(const cv::Mat& prev, const cv::Mat& curr, int
         if (finest_ == 0)
             frame.copyTo(pyr[0]);
         else
-            cv::resize(frame, pyr[finest_], cv::Size(frame.cols / fraction, frame.rows / fraction), 0,
-                       0, cv::INTER_AREA);
+            cv::resize(frame, pyr[finest_], cv::Size(frame.cols / fraction, frame.rows / fraction),
+                       0, 0, cv::INTER_AREA);
         for (int l = finest_ + 1; l <= levels; ++l)
             cv::resize(pyr[l - 1], pyr[l], cv::Size(pyr[l - 1].cols / 2, pyr[l - 1].rows / 2), 0, 0,
                        cv::INTER_AREA);
@@ -294,10 +296,15 @@ cv::Point2f SparseDisFlow::dense_at(const Level& l, int x, int y) const {
     return {su / sw, sv / sw};
 }
 
-// The coarse level's dense flow resized (bilinear, cv::resize's pixel
-// centres and edge clamping) to a w x h grid, read at (x, y) of that grid:
-// only the (up to) four dense pixels it needs are densified.
-cv::Point2f SparseDisFlow::upsampled(const Level& coarse, int w, int h, float x, float y) const {
+namespace {
+
+// cv::resize's bilinear interpolation (pixel centres aligned, the edges
+// clamped) of a src_w x src_h field to dst_w x dst_h, read at (x, y) of the
+// destination: only the (up to) four source values it needs are asked for.
+// For a 2x reduction cv::resize averages 2x2 blocks, which is the same.
+template <class Field>
+cv::Point2f resized_at(Field&& field, int src_w, int src_h, int dst_w, int dst_h, float x,
+                       float y) {
     auto axis = [](float p, int dst, int src, int& i0, float& f) {
         const float s = (p + 0.5f) * (float(src) / float(dst)) - 0.5f;
         i0 = int(std::floor(s));
@@ -313,42 +320,70 @@ cv::Point2f SparseDisFlow::upsampled(const Level& coarse, int w, int h, float x,
     };
     int xi, yi;
     float fx, fy;
-    axis(x, w, coarse.w, xi, fx);
-    axis(y, h, coarse.h, yi, fy);
-    cv::Point2f top = dense_at(coarse, xi, yi);
-    if (fx > 0) top = (1 - fx) * top + fx * dense_at(coarse, xi + 1, yi);
+    axis(x, dst_w, src_w, xi, fx);
+    axis(y, dst_h, src_h, yi, fy);
+    cv::Point2f top = field(xi, yi);
+    if (fx > 0) top = (1 - fx) * top + fx * field(xi + 1, yi);
     if (fy > 0) {
-        cv::Point2f bottom = dense_at(coarse, xi, yi + 1);
-        if (fx > 0) bottom = (1 - fx) * bottom + fx * dense_at(coarse, xi + 1, yi + 1);
+        cv::Point2f bottom = field(xi, yi + 1);
+        if (fx > 0) bottom = (1 - fx) * bottom + fx * field(xi + 1, yi + 1);
         top = (1 - fy) * top + fy * bottom;
     }
     return top;
 }
 
-// The previous pair's flow at (x, y) of a level: its finest-level patch
-// flows, bilinear between patch centres, in that level's pixels. OpenCV's
-// DIS takes these from the dense flow it was handed (the previous pair's).
-cv::Point2f SparseDisFlow::temporal_at(int level, float x, float y) const {
-    const float to_finest = float(1 << (level - finest_));
-    auto axis = [&](float p, int n, int& i0, float& f) {
-        const float q = ((p + 0.5f) * to_finest - 0.5f - kPatch / 2) / kStride;
-        const float c = std::min(std::max(q, 0.0f), float(n - 1));
-        i0 = std::min(int(c), n - 1);
-        f = c - float(i0);
-        if (i0 + 1 >= n) f = 0;
-    };
-    int xi, yi;
-    float fx, fy;
-    axis(x, prev_ws_, xi, fx);
-    axis(y, prev_hs_, yi, fy);
-    auto at = [&](int i, int j) {
-        const int k = i * prev_ws_ + j;
-        return cv::Point2f(prev_ux_[k], prev_uy_[k]);
-    };
-    cv::Point2f v = (1 - fy) * ((1 - fx) * at(yi, xi) + fx * at(yi, std::min(xi + 1, prev_ws_ - 1))) +
-                    fy * ((1 - fx) * at(std::min(yi + 1, prev_hs_ - 1), xi) +
-                          fx * at(std::min(yi + 1, prev_hs_ - 1), std::min(xi + 1, prev_ws_ - 1)));
-    return v * (1.0f / to_finest);
+}  // namespace
+
+// The coarse level's dense flow resized to a w x h grid, read at (x, y).
+cv::Point2f SparseDisFlow::upsampled(const Level& coarse, int w, int h, float x, float y) const {
+    return resized_at([&](int u, int v) { return dense_at(coarse, u, v); }, coarse.w, coarse.h, w,
+                      h, x, y);
+}
+
+cv::Point2f SparseDisFlow::finest_dense(int x, int y) {
+    const Level& f = levels_[finest_];
+    const std::size_t k = std::size_t(y) * f.w + x;
+    if (stamps_[k] != stamp_) {
+        memo_[k] = dense_at(f, x, y);
+        stamps_[k] = stamp_;
+    }
+    return memo_[k];
+}
+
+// OpenCV's last steps: the finest level's dense flow resized to the frame
+// and scaled to its pixels.
+cv::Point2f SparseDisFlow::frame_flow(int x, int y) {
+    const Level& f = levels_[finest_];
+    return float(1 << finest_) * resized_at([&](int u, int v) { return finest_dense(u, v); }, f.w,
+                                            f.h, frame_.width, frame_.height, float(x), float(y));
+}
+
+// What cv::DISOpticalFlow does with the flow it is handed (the previous
+// pair's, which the estimator passes back): resized to each level, divided
+// by the level's scale, and read at each patch's corner plus half a patch
+// as a candidate. This pair's flow is known only where it is asked for, so
+// the candidates of the next pair are computed now, at those places only.
+void SparseDisFlow::make_temporal_candidates() {
+    cand_x_.assign(coarsest_ + 1, {});
+    cand_y_.assign(coarsest_ + 1, {});
+    for (int level = finest_; level <= coarsest_; ++level) {
+        const Level& l = levels_[level];
+        const float scale = 1.0f / float(1 << level);
+        std::vector<float>& cx = cand_x_[level];
+        std::vector<float>& cy = cand_y_[level];
+        cx.resize(std::size_t(l.ws) * l.hs);
+        cy.resize(cx.size());
+        for (int is = 0; is < l.hs; ++is)
+            for (int js = 0; js < l.ws; ++js) {
+                const cv::Point2f v =
+                    scale * resized_at([&](int u, int w) { return frame_flow(u, w); }, frame_.width,
+                                       frame_.height, l.w, l.h, float(js * kStride + kPatch / 2),
+                                       float(is * kStride + kPatch / 2));
+                cx[is * l.ws + js] = v.x;
+                cy[is * l.ws + js] = v.y;
+            }
+    }
+    cand_frame_ = frame_;
 }
 
 void SparseDisFlow::calc(const cv::Mat& prev, const cv::Mat& curr,
@@ -361,20 +396,21 @@ void SparseDisFlow::calc(const cv::Mat& prev, const cv::Mat& curr,
     if (prev.cols / fraction < kPatch || prev.rows / fraction < kPatch) return;
     // OpenCV's number of levels: a quarter of the frame's width at the
     // coarsest, which keeps a patch's size.
-    coarsest_ = std::min(int(std::log(std::max(prev.cols, prev.rows) / (4.0 * kPatch)) / std::log(2.0) + 0.5),
-                         int(std::log(std::min(prev.cols, prev.rows) / double(kPatch)) / std::log(2.0)));
+    coarsest_ = std::min(
+        int(std::log(std::max(prev.cols, prev.rows) / (4.0 * kPatch)) / std::log(2.0) + 0.5),
+        int(std::log(std::min(prev.cols, prev.rows) / double(kPatch)) / std::log(2.0)));
     coarsest_ = std::max(coarsest_, finest_);
     const cv::Mat p = prev.isContinuous() ? prev : prev.clone();
     const cv::Mat c = curr.isContinuous() ? curr : curr.clone();
     build_pyramids(p, c, coarsest_);
     levels_.resize(coarsest_ + 1);
+    frame_ = prev.size();
 
-    const bool temporal = options_.temporal_candidates && !prev_ux_.empty() && prev_size_ == prev.size();
-    std::vector<float> cand_x, cand_y;
+    const bool temporal = options_.temporal_candidates && cand_frame_ == frame_ &&
+                          int(cand_x_.size()) == coarsest_ + 1;
     for (int level = coarsest_; level >= finest_; --level) {
         prepare_level(level);
         Level& l = levels_[level];
-        const int n = l.ws * l.hs;
         if (level == coarsest_) {
             std::fill(l.ux.begin(), l.ux.end(), 0.0f);
             std::fill(l.uy.begin(), l.uy.end(), 0.0f);
@@ -385,21 +421,11 @@ void SparseDisFlow::calc(const cv::Mat& prev, const cv::Mat& curr,
             const Level& coarse = levels_[level + 1];
             for (int is = 0; is < l.hs; ++is)
                 for (int js = 0; js < l.ws; ++js) {
-                    const cv::Point2f f = upsampled(coarse, l.w, l.h, float(js * kStride + kPatch / 2),
-                                                    float(is * kStride + kPatch / 2));
+                    const cv::Point2f f =
+                        upsampled(coarse, l.w, l.h, float(js * kStride + kPatch / 2),
+                                  float(is * kStride + kPatch / 2));
                     l.ux[is * l.ws + js] = 2 * f.x;
                     l.uy[is * l.ws + js] = 2 * f.y;
-                }
-        }
-        if (temporal) {
-            cand_x.resize(n);
-            cand_y.resize(n);
-            for (int is = 0; is < l.hs; ++is)
-                for (int js = 0; js < l.ws; ++js) {
-                    const cv::Point2f t = temporal_at(level, float(js * kStride + kPatch / 2),
-                                                      float(is * kStride + kPatch / 2));
-                    cand_x[is * l.ws + js] = t.x;
-                    cand_y[is * l.ws + js] = t.y;
                 }
         }
         const LevelView view{l.w,
@@ -417,23 +443,25 @@ void SparseDisFlow::calc(const cv::Mat& prev, const cv::Mat& curr,
                              l.ty.data(),
                              l.ux.data(),
                              l.uy.data(),
-                             temporal ? cand_x.data() : nullptr,
-                             temporal ? cand_y.data() : nullptr};
+                             temporal ? cand_x_[level].data() : nullptr,
+                             temporal ? cand_y_[level].data() : nullptr};
         sparse_dis_detail::inverse_search(view, options_.iterations, options_.passes,
                                           std::max(1, options_.stripes), options_.step_scale);
     }
 
     const Level& f = levels_[finest_];
+    memo_.resize(std::size_t(f.w) * f.h);
+    stamps_.resize(memo_.size(), 0);
+    if (++stamp_ == 0) {  // wrapped: forget every stamp
+        std::fill(stamps_.begin(), stamps_.end(), 0);
+        stamp_ = 1;
+    }
     for (std::size_t i = 0; i < points.size(); ++i) {
         const cv::Point q = points[i];
         if (q.x < 0 || q.y < 0 || q.x >= prev.cols || q.y >= prev.rows) continue;
-        flows[i] = float(fraction) * upsampled(f, prev.cols, prev.rows, float(q.x), float(q.y));
+        flows[i] = frame_flow(q.x, q.y);
     }
-    prev_ux_ = f.ux;
-    prev_uy_ = f.uy;
-    prev_ws_ = f.ws;
-    prev_hs_ = f.hs;
-    prev_size_ = prev.size();
+    if (options_.temporal_candidates) make_temporal_candidates();
 }
 
 }  // namespace disstab

@@ -5,12 +5,16 @@
 // spatial propagation, patch mean normalisation, the previous pair's flow as
 // temporal candidates), but with a sparse densification: the dense flow of a
 // level is computed only at the pixels the next level's patch centres read,
-// and at the finest level only at the requested points. cv::DISOpticalFlow
+// and at the finest level only around the requested points and the next
+// pair's temporal candidates (OpenCV takes those from the whole flow it
+// returned; here they are computed at the end of a pair, where they will be
+// read). cv::DISOpticalFlow
 // densifies every pixel of every level and upsamples the result to the
 // frame, although method=kmeans reads it on an 8-pixel grid
 // (docs/performance.md, issue 14).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -18,10 +22,10 @@
 namespace disstab {
 
 struct SparseDisOptions {
-    int finest_level = 1;        ///< pyramid level of the last search (0: full resolution)
-    int iterations = 12;         ///< gradient-descent iterations per patch, over the passes
-    int passes = 2;              ///< forward and backward sweeps per level
-    int stripes = 8;             ///< spatial propagation stays inside a stripe of patch rows
+    int finest_level = 1;             ///< pyramid level of the last search (0: full resolution)
+    int iterations = 12;              ///< gradient-descent iterations per patch, over the passes
+    int passes = 2;                   ///< forward and backward sweeps per level
+    int stripes = 8;                  ///< spatial propagation stays inside a stripe of patch rows
     bool temporal_candidates = true;  ///< try the previous pair's flow at each patch
     /// Gauss-Newton step as a share of OpenCV's: its gradients are unnormalised
     /// Sobel (8x the derivative), which makes its step an eighth of the
@@ -47,8 +51,8 @@ public:
 private:
     struct Level {
         int w = 0, h = 0, ws = 0, hs = 0;
-        cv::Mat i0f, gx, gy;  ///< prev as float, its Sobel gradients (CV_32F)
-        cv::Mat i1f;          ///< curr as float, with a replicated border
+        cv::Mat i0f, gx, gy;                       ///< prev as float, its Sobel gradients (CV_32F)
+        cv::Mat i1f;                               ///< curr as float, with a replicated border
         std::vector<float> txx, tyy, txy, tx, ty;  ///< per patch: gradient sums
         std::vector<float> ux, uy;                 ///< per patch: the flow
     };
@@ -59,17 +63,25 @@ private:
     void search_level(int level);
     cv::Point2f dense_at(const Level& l, int x, int y) const;
     cv::Point2f upsampled(const Level& coarse, int w, int h, float x, float y) const;
-    cv::Point2f temporal_at(int level, float x, float y) const;
+    /// The finest level's dense flow at a pixel, each pixel computed once a pair.
+    cv::Point2f finest_dense(int x, int y);
+    /// The flow cv::DISOpticalFlow would return at a pixel of the frame.
+    cv::Point2f frame_flow(int x, int y);
+    void make_temporal_candidates();
 
     SparseDisOptions options_;
     int finest_ = 1, coarsest_ = 1;
+    cv::Size frame_;
     std::vector<cv::Mat> prev_pyr_, curr_pyr_;  ///< CV_8U, index = level (from finest_)
     cv::Mat last_curr_;                         ///< the previous pair's curr, to reuse its pyramid
     std::vector<Level> levels_;
-    // The previous pair's finest-level patch flows (temporal candidates).
-    std::vector<float> prev_ux_, prev_uy_;
-    int prev_ws_ = 0, prev_hs_ = 0;
-    cv::Size prev_size_;
+    std::vector<cv::Point2f> memo_;      ///< finest_dense's values ...
+    std::vector<std::uint32_t> stamps_;  ///< ... valid where stamps_ == stamp_
+    std::uint32_t stamp_ = 0;
+    // The temporal candidates for the next pair, per level and patch: this
+    // pair's flow as OpenCV hands it back, resized to the level.
+    std::vector<std::vector<float>> cand_x_, cand_y_;
+    cv::Size cand_frame_;
 };
 
 }  // namespace disstab

@@ -42,8 +42,8 @@ std::vector<cv::Point> grid(cv::Size size, int step, int border) {
 
 // Translation (tx, ty) px and rotation angle_deg about the frame's centre.
 cv::Matx23d rigid(cv::Size size, double tx, double ty, double angle_deg) {
-    cv::Mat m = cv::getRotationMatrix2D(cv::Point2f(size.width / 2.0f, size.height / 2.0f),
-                                        angle_deg, 1.0);
+    cv::Mat m =
+        cv::getRotationMatrix2D(cv::Point2f(size.width / 2.0f, size.height / 2.0f), angle_deg, 1.0);
     m.at<double>(0, 2) += tx;
     m.at<double>(1, 2) += ty;
     return cv::Matx23d(m);
@@ -107,23 +107,25 @@ TEST(SparseDisFlow, KnownRigidMotions) {
 // It is DIS's flow, not another one: against cv::DISOpticalFlow with the
 // settings it mirrors (ultrafast preset, finest level 1), read at the same
 // points, over a sequence (so with the previous pair's flow as temporal
-// candidates in both), the two agree to a thousandth of a pixel at nine
-// points in ten (measured: 0 at the median and the 90th percentile, at most
-// 0.02 px). They are not bit-identical: the temporal candidates are
-// interpolated from the previous pair's patch flows rather than from a dense
-// field, and OpenCV evaluates its bilinear weights in another order.
+// candidates in both), the two agree to float rounding at nine points in
+// ten (measured: 1e-6 px at the median, 3e-6 px at the 90th percentile, at
+// most 0.004 px where rounding tips a descent's stopping rule). They are
+// not bit-identical: OpenCV evaluates its bilinear weights and sums in
+// another order.
 TEST(SparseDisFlow, AgreesWithOpenCVsDenseDis) {
     const cv::Size size(320, 240);
     const cv::Mat base = texture(size, 11);
     const auto points = grid(size, 8, 8);
-    cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_ULTRAFAST);
+    cv::Ptr<cv::DISOpticalFlow> dis =
+        cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_ULTRAFAST);
     dis->setFinestScale(1);
     SparseDisFlow sparse;
     cv::Mat dense;
     std::vector<cv::Point2f> flows;
     cv::Mat prev;
     cv::warpAffine(base, prev, rigid(size, 0, 0, 0), size, cv::INTER_LINEAR, cv::BORDER_REFLECT);
-    const double shakes[][3] = {{2.5, -1.5, 0.3}, {-3.0, 2.0, -0.5}, {4.2, 0.7, 0.2}, {-1.1, -3.6, 0.6}};
+    const double shakes[][3] = {
+        {2.5, -1.5, 0.3}, {-3.0, 2.0, -0.5}, {4.2, 0.7, 0.2}, {-1.1, -3.6, 0.6}};
     double pose_x = 0, pose_y = 0, pose_deg = 0;
     for (const auto& s : shakes) {
         pose_x += s[0];
@@ -140,9 +142,9 @@ TEST(SparseDisFlow, AgreesWithOpenCVsDenseDis) {
             d.push_back(std::hypot(flows[i].x - f.x, flows[i].y - f.y));
         }
         std::sort(d.begin(), d.end());
-        EXPECT_LT(d[d.size() / 2], 0.001);
-        EXPECT_LT(d[d.size() * 9 / 10], 0.001);
-        EXPECT_LT(d.back(), 0.1);
+        EXPECT_LT(d[d.size() / 2], 1e-4);
+        EXPECT_LT(d[d.size() * 9 / 10], 1e-4);
+        EXPECT_LT(d.back(), 0.01);
         prev = curr;
     }
 }
