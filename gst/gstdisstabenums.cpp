@@ -169,8 +169,9 @@ gst_disstab_flow_get_type (void)
         "Farneback and cheaper (docs/performance.md)",
         "dis-fine" },
     { GST_DISSTAB_FLOW_DIS_SPARSE,
-        "dis-fine's inverse search with the flow computed only at the sampled "
-        "points: about half the estimate's cost (docs/performance.md)",
+        "dis-fine's inverse search with the flow computed only where it is "
+        "sampled: the same flow to float rounding, about 1.35x the frame rate "
+        "(docs/performance.md)",
         "dis-sparse" },
     { 0, NULL, NULL },
   };

@@ -92,8 +92,8 @@ typedef enum {
  *   accurate as Farneback, also with a large moving object, about 3x
  *   faster.
  * @GST_DISSTAB_FLOW_DIS_SPARSE: the inverse search of dis-fine with its
- *   flow computed only at the sampled grid points (no dense field): about
- *   half the estimate's cost (docs/performance.md).
+ *   flow computed only where it is sampled (no dense field): the same flow
+ *   to float rounding, about 1.35x the frame rate (docs/performance.md).
  *
  * The dense flow behind method=kmeans. Numerically identical to
  * disstab::DenseFlowKind.
