@@ -55,70 +55,150 @@ struct LevelView {
     const float *cand_x, *cand_y;  // temporal candidates per patch, or null
 };
 
+using v4 = float __attribute__((vector_size(16)));
+
+__attribute__((always_inline)) inline v4 low4(v8 v) {
+    return __builtin_shufflevector(v, v, 0, 1, 2, 3);
+}
+__attribute__((always_inline)) inline v4 high4(v8 v) {
+    return __builtin_shufflevector(v, v, 4, 5, 6, 7);
+}
+// OpenCV's four-lane sum: (a0 + a1) + (a2 + a3).
+__attribute__((always_inline)) inline float sum4(v4 v) {
+    return (v[0] + v[2]) + (v[1] + v[3]);
+}
+
 /// Mean-normalised SSD between prev's patch at (x0, y0) and curr's at
 /// (x0 + u, y0 + v), bilinear; with the gradient sums of the Gauss-Newton
-/// step when `grad`.
+/// step when `grad`. OpenCV's arithmetic, operation for operation (its
+/// four-tap weights, its four-lane sums of the left and right half of each
+/// row), so that the flow is its flow to the bit: the estimator downstream
+/// reacts visibly to differences of a thousandth of a pixel.
 template <bool grad>
 __attribute__((always_inline)) inline float patch_cost(const LevelView& l, int x0, int y0, float u,
                                                        float v, float& dux, float& duy) {
     const int s1 = l.w + 2 * kBorder;
-    // Where the patch starts in curr: kept within one patch of the frame
-    // (the border is replicated), as OpenCV does.
-    const float yi = std::min(std::max(y0 + v, float(1 - kPatch)), float(l.h - 1));
-    const float xi = std::min(std::max(x0 + u, float(1 - kPatch)), float(l.w - 1));
+    // Where the patch starts in curr (with its border): kept within one
+    // patch of the frame, as OpenCV does.
+    const float yi =
+        std::min(std::max(float(y0) + v + float(kBorder), float(kBorder - kPatch) + 1.0f),
+                 float(kBorder + l.h) - 1.0f);
+    const float xi =
+        std::min(std::max(float(x0) + u + float(kBorder), float(kBorder - kPatch) + 1.0f),
+                 float(kBorder + l.w) - 1.0f);
     const float fy0 = std::floor(yi), fx0 = std::floor(xi);
-    const float fy = yi - fy0, fx = xi - fx0;
-    const float* p1 = l.i1 + (int(fy0) + kBorder) * s1 + (int(fx0) + kBorder);
+    const float w11 = (yi - fy0) * (xi - fx0);
+    const float w10 = (yi - fy0) * (fx0 + 1 - xi);
+    const float w01 = (fy0 + 1 - yi) * (xi - fx0);
+    const float w00 = (fy0 + 1 - yi) * (fx0 + 1 - xi);
+    const float* p1 = l.i1 + int(yi) * s1 + int(xi);
     const float* p0 = l.i0 + y0 * l.w + x0;
-    const v8 wx0 = splat(1 - fx), wx1 = splat(fx), wy0 = splat(1 - fy), wy1 = splat(fy);
-    v8 above = load8(p1) * wx0 + load8(p1 + 1) * wx1;
-    v8 sd = splat(0), sdd = splat(0), sx = splat(0), sy = splat(0);
+    const v8 c00 = splat(w00), c01 = splat(w01), c10 = splat(w10), c11 = splat(w11);
+    v8 a = load8(p1), b = load8(p1 + 1);
+    const v4 z = {0, 0, 0, 0};
+    v4 sd = z, sdd = z, sx = z, sy = z;
     for (int r = 0; r < kPatch; ++r) {
         p1 += s1;
-        const v8 below = load8(p1) * wx0 + load8(p1 + 1) * wx1;
-        const v8 d = above * wy0 + below * wy1 - load8(p0 + r * l.w);
-        above = below;
-        sd += d;
-        sdd += d * d;
+        const v8 c = load8(p1), d = load8(p1 + 1);
+        const v8 diff = c00 * a + c01 * b + c10 * c + c11 * d - load8(p0 + r * l.w);
+        a = c;
+        b = d;
         if (grad) {
-            sx += d * load8(l.gx + (y0 + r) * l.w + x0);
-            sy += d * load8(l.gy + (y0 + r) * l.w + x0);
+            const v8 px = diff * load8(l.gx + (y0 + r) * l.w + x0);
+            const v8 py = diff * load8(l.gy + (y0 + r) * l.w + x0);
+            sx += low4(px) + high4(px);
+            sy += low4(py) + high4(py);
         }
+        const v8 dd = diff * diff;
+        sdd += low4(dd) + high4(dd);
+        sd += low4(diff) + high4(diff);
     }
-    constexpr float n = float(kPatch * kPatch);
-    const float sum_d = sum8(sd);
+    const float n = float(kPatch) * kPatch;
+    const float sum_d = sum4(sd);
     if (grad) {
         const int k = (y0 / kStride) * l.ws + x0 / kStride;
-        dux = sum8(sx) - sum_d * l.tx[k] / n;
-        duy = sum8(sy) - sum_d * l.ty[k] / n;
+        dux = sum4(sx) - sum_d * l.tx[k] / n;
+        duy = sum4(sy) - sum_d * l.ty[k] / n;
     }
-    return sum8(sdd) - sum_d * sum_d / n;
+    return sum4(sdd) - sum_d * sum_d / n;
 }
 
 /// Gradient sums of every patch (the structure tensor of the Gauss-Newton
-/// step, and the sums patch mean normalisation subtracts).
-DISSTAB_AVX2_CLONES
-void patch_tensors(const float* gx, const float* gy, int w, int ws, int hs, float* txx, float* tyy,
-                   float* txy, float* tx, float* ty) {
-    for (int is = 0; is < hs; ++is)
-        for (int js = 0; js < ws; ++js) {
-            v8 a = splat(0), b = splat(0), c = splat(0), d = splat(0), e = splat(0);
-            for (int r = 0; r < kPatch; ++r) {
-                const v8 x = load8(gx + (is * kStride + r) * w + js * kStride);
-                const v8 y = load8(gy + (is * kStride + r) * w + js * kStride);
-                a += x * x;
-                b += y * y;
-                c += x * y;
-                d += x;
-                e += y;
-            }
-            const int k = is * ws + js;
-            txx[k] = sum8(a);
-            tyy[k] = sum8(b);
-            txy[k] = sum8(c);
-            tx[k] = sum8(d);
-            ty[k] = sum8(e);
+/// step, and the sums patch mean normalisation subtracts): sliding sums in
+/// float in OpenCV's order (horizontal over each row, then vertical), so
+/// that their rounding is its rounding. `aux` holds h x ws x 5 floats.
+void patch_tensors(const short* gx, const short* gy, int w, int h, int ws, float* aux, float* txx,
+                   float* tyy, float* txy, float* tx, float* ty) {
+    float* axx = aux;
+    float* ayy = aux + h * ws;
+    float* axy = aux + 2 * h * ws;
+    float* ax = aux + 3 * h * ws;
+    float* ay = aux + 4 * h * ws;
+    for (int i = 0; i < h; ++i) {
+        float sxx = 0, syy = 0, sxy = 0, sx = 0, sy = 0;
+        const short* xr = gx + i * w;
+        const short* yr = gy + i * w;
+        for (int j = 0; j < kPatch; ++j) {
+            sxx += xr[j] * xr[j];
+            syy += yr[j] * yr[j];
+            sxy += xr[j] * yr[j];
+            sx += xr[j];
+            sy += yr[j];
         }
+        axx[i * ws] = sxx;
+        ayy[i * ws] = syy;
+        axy[i * ws] = sxy;
+        ax[i * ws] = sx;
+        ay[i * ws] = sy;
+        int js = 1;
+        for (int j = kPatch; j < w; ++j) {
+            sxx += (xr[j] * xr[j] - xr[j - kPatch] * xr[j - kPatch]);
+            syy += (yr[j] * yr[j] - yr[j - kPatch] * yr[j - kPatch]);
+            sxy += (xr[j] * yr[j] - xr[j - kPatch] * yr[j - kPatch]);
+            sx += (xr[j] - xr[j - kPatch]);
+            sy += (yr[j] - yr[j - kPatch]);
+            if ((j - kPatch + 1) % kStride == 0 && js < ws) {
+                axx[i * ws + js] = sxx;
+                ayy[i * ws + js] = syy;
+                axy[i * ws + js] = sxy;
+                ax[i * ws + js] = sx;
+                ay[i * ws + js] = sy;
+                ++js;
+            }
+        }
+    }
+    std::vector<float> c(5 * ws, 0.0f);
+    float *cxx = c.data(), *cyy = cxx + ws, *cxy = cyy + ws, *cx = cxy + ws, *cy = cx + ws;
+    for (int i = 0; i < kPatch; ++i)
+        for (int j = 0; j < ws; ++j) {
+            cxx[j] += axx[i * ws + j];
+            cyy[j] += ayy[i * ws + j];
+            cxy[j] += axy[i * ws + j];
+            cx[j] += ax[i * ws + j];
+            cy[j] += ay[i * ws + j];
+        }
+    auto store = [&](int is) {
+        for (int j = 0; j < ws; ++j) {
+            txx[is * ws + j] = cxx[j];
+            tyy[is * ws + j] = cyy[j];
+            txy[is * ws + j] = cxy[j];
+            tx[is * ws + j] = cx[j];
+            ty[is * ws + j] = cy[j];
+        }
+    };
+    store(0);
+    const int hs = 1 + (h - kPatch) / kStride;
+    int is = 1;
+    for (int i = kPatch; i < h; ++i) {
+        for (int j = 0; j < ws; ++j) {
+            cxx[j] += (axx[i * ws + j] - axx[(i - kPatch) * ws + j]);
+            cyy[j] += (ayy[i * ws + j] - ayy[(i - kPatch) * ws + j]);
+            cxy[j] += (axy[i * ws + j] - axy[(i - kPatch) * ws + j]);
+            cx[j] += (ax[i * ws + j] - ax[(i - kPatch) * ws + j]);
+            cy[j] += (ay[i * ws + j] - ay[(i - kPatch) * ws + j]);
+        }
+        if ((i - kPatch + 1) % kStride == 0 && is < hs) store(is++);
+    }
 }
 
 /// One level's inverse search (Kroeger et al. 2016, section 2.1; OpenCV's
@@ -190,7 +270,7 @@ void inverse_search(const LevelView& l, int iterations, int passes, int stripes,
                     }
                     // A descent that ran off further than a patch from where
                     // it started found something else: keep the start.
-                    if (std::hypot(cu - u, cv - v) <= float(kPatch)) {
+                    if (cv::norm(cv::Vec2f(cu - u, cv - v)) <= kPatch) {
                         u = cu;
                         v = cv;
                     }
@@ -248,19 +328,19 @@ void SparseDisFlow::prepare_level(int level) {
     l.ws = 1 + (l.w - kPatch) / kStride;
     l.hs = 1 + (l.h - kPatch) / kStride;
     i0.convertTo(l.i0f, CV_32F);
-    cv::Mat gx16, gy16;
-    cv::spatialGradient(i0, gx16, gy16);  // 3x3 Sobel, as OpenCV's DIS (unnormalised)
-    gx16.convertTo(l.gx, CV_32F);
-    gy16.convertTo(l.gy, CV_32F);
+    cv::spatialGradient(i0, l.gx16, l.gy16);  // 3x3 Sobel, as OpenCV's DIS (unnormalised)
+    l.gx16.convertTo(l.gx, CV_32F);
+    l.gy16.convertTo(l.gy, CV_32F);
     cv::Mat ext;
     cv::copyMakeBorder(curr_pyr_[level], ext, kBorder, kBorder, kBorder, kBorder,
                        cv::BORDER_REPLICATE);
     ext.convertTo(l.i1f, CV_32F);
     const std::size_t n = std::size_t(l.ws) * l.hs;
     for (auto* v : {&l.txx, &l.tyy, &l.txy, &l.tx, &l.ty, &l.ux, &l.uy}) v->resize(n);
-    sparse_dis_detail::patch_tensors(l.gx.ptr<float>(), l.gy.ptr<float>(), l.w, l.ws, l.hs,
-                                     l.txx.data(), l.tyy.data(), l.txy.data(), l.tx.data(),
-                                     l.ty.data());
+    l.aux.resize(std::size_t(5) * l.h * l.ws);
+    sparse_dis_detail::patch_tensors(l.gx16.ptr<short>(), l.gy16.ptr<short>(), l.w, l.h, l.ws,
+                                     l.aux.data(), l.txx.data(), l.tyy.data(), l.txy.data(),
+                                     l.tx.data(), l.ty.data());
 }
 
 // The dense flow of a level at one pixel, DIS's densification (eq. 3 of the
@@ -282,13 +362,13 @@ cv::Point2f SparseDisFlow::dense_at(const Level& l, int x, int y) const {
             const int k = is * l.ws + js;
             const float xm = std::min(std::max(x + l.ux[k], 0.0f), l.w - 1.0f - kEps);
             const float ym = std::min(std::max(y + l.uy[k], 0.0f), l.h - 1.0f - kEps);
-            const int xl = int(xm), yl = int(ym);
-            const float fx = xm - xl, fy = ym - yl;
+            const int xl = int(xm), yl = int(ym), xu = xl + 1, yu = yl + 1;
             const float* r0 = i1 + yl * s1 + xl;
             const float* r1 = r0 + s1;
-            const float interp =
-                (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
-            const float wgt = 1.0f / std::max(1.0f, std::fabs(interp - i0));
+            // OpenCV's four terms, in its order.
+            const float diff = (xm - xl) * (ym - yl) * r1[1] + (xu - xm) * (ym - yl) * r1[0] +
+                               (xm - xl) * (yu - ym) * r0[1] + (xu - xm) * (yu - ym) * r0[0] - i0;
+            const float wgt = 1 / std::max(1.0f, std::fabs(diff));
             su += wgt * l.ux[k];
             sv += wgt * l.uy[k];
             sw += wgt;
@@ -305,31 +385,32 @@ namespace {
 template <class Field>
 cv::Point2f resized_at(Field&& field, int src_w, int src_h, int dst_w, int dst_h, float x,
                        float y) {
-    auto axis = [](float p, int dst, int src, int& i0, float& f) {
-        const float s = (p + 0.5f) * (float(src) / float(dst)) - 0.5f;
-        i0 = int(std::floor(s));
-        f = s - float(i0);
-        if (i0 < 0) {
-            i0 = 0;
-            f = 0;
-        }
-        if (i0 + 1 >= src) {
-            i0 = src - 1;
-            f = 0;
-        }
+    // cv::resize's coordinates: computed in double, rounded to float.
+    auto coord = [](float p, int dst, int src, int& i0, float& f) {
+        const double scale = 1.0 / (double(dst) / double(src));
+        f = float((double(p) + 0.5) * scale - 0.5);
+        i0 = int(std::floor(f));
+        f -= float(i0);
     };
     int xi, yi;
     float fx, fy;
-    axis(x, dst_w, src_w, xi, fx);
-    axis(y, dst_h, src_h, yi, fy);
-    cv::Point2f top = field(xi, yi);
-    if (fx > 0) top = (1 - fx) * top + fx * field(xi + 1, yi);
-    if (fy > 0) {
-        cv::Point2f bottom = field(xi, yi + 1);
-        if (fx > 0) bottom = (1 - fx) * bottom + fx * field(xi + 1, yi + 1);
-        top = (1 - fy) * top + fy * bottom;
-    }
-    return top;
+    coord(x, dst_w, src_w, xi, fx);
+    coord(y, dst_h, src_h, yi, fy);
+    // Horizontally, beyond an edge the weight goes to the edge column;
+    // vertically, the rows are clamped and both weights kept.
+    if (xi < 0) xi = 0, fx = 0;
+    if (xi >= src_w - 1) xi = src_w - 1, fx = 0;
+    const int y0 = std::min(std::max(yi, 0), src_h - 1),
+              y1 = std::min(std::max(yi + 1, 0), src_h - 1);
+    auto row = [&](int r) {
+        const cv::Point2f a = field(xi, r);
+        if (fx == 0) return a;
+        return (1.f - fx) * a + fx * field(xi + 1, r);
+    };
+    const cv::Point2f top = row(y0);
+    if (fy == 0) return top;
+    const cv::Point2f bottom = y1 == y0 ? top : row(y1);
+    return (1.f - fy) * top + fy * bottom;
 }
 
 }  // namespace

@@ -8,7 +8,10 @@
 // and at the finest level only around the requested points and the next
 // pair's temporal candidates (OpenCV takes those from the whole flow it
 // returned; here they are computed at the end of a pair, where they will be
-// read). cv::DISOpticalFlow
+// read). Its arithmetic is OpenCV's, operation for operation, so that the
+// flow is cv::DISOpticalFlow's bit for bit (tests/core/estimators/
+// test_sparse_dis_flow.cpp; the kmeans estimator reacts visibly to
+// differences of a thousandth of a pixel). cv::DISOpticalFlow
 // densifies every pixel of every level and upsamples the result to the
 // frame, although method=kmeans reads it on an 8-pixel grid
 // (docs/performance.md, issue 14).
@@ -51,8 +54,10 @@ public:
 private:
     struct Level {
         int w = 0, h = 0, ws = 0, hs = 0;
-        cv::Mat i0f, gx, gy;                       ///< prev as float, its Sobel gradients (CV_32F)
-        cv::Mat i1f;                               ///< curr as float, with a replicated border
+        cv::Mat i0f, gx, gy;     ///< prev as float, its Sobel gradients (CV_32F)
+        cv::Mat gx16, gy16;      ///< the gradients as cv::spatialGradient gives them
+        std::vector<float> aux;  ///< the tensor's horizontal sums
+        cv::Mat i1f;             ///< curr as float, with a replicated border
         std::vector<float> txx, tyy, txy, tx, ty;  ///< per patch: gradient sums
         std::vector<float> ux, uy;                 ///< per patch: the flow
     };

@@ -106,12 +106,12 @@ TEST(SparseDisFlow, KnownRigidMotions) {
 
 // It is DIS's flow, not another one: against cv::DISOpticalFlow with the
 // settings it mirrors (ultrafast preset, finest level 1), read at the same
-// points, over a sequence (so with the previous pair's flow as temporal
-// candidates in both), the two agree to float rounding at nine points in
-// ten (measured: 1e-6 px at the median, 3e-6 px at the 90th percentile, at
-// most 0.004 px where rounding tips a descent's stopping rule). They are
-// not bit-identical: OpenCV evaluates its bilinear weights and sums in
-// another order.
+// points, over a shaky sequence (so with the previous pair's flow as
+// temporal candidates in both), bit for bit. The kmeans estimator reacts
+// visibly to differences of a thousandth of a pixel on real footage
+// (docs/performance.md), so close is not enough for kmeans-flow=dis-sparse
+// to stand in for dis-fine; this holds for the OpenCV build it is tested
+// with (its four-lane sums in the patch cost, its resize arithmetic).
 TEST(SparseDisFlow, AgreesWithOpenCVsDenseDis) {
     const cv::Size size(320, 240);
     const cv::Mat base = texture(size, 11);
@@ -136,15 +136,12 @@ TEST(SparseDisFlow, AgreesWithOpenCVsDenseDis) {
                        cv::BORDER_REFLECT);
         dis->calc(prev, curr, dense);
         sparse.calc(prev, curr, points, flows);
-        std::vector<double> d;
+        int different = 0;
         for (std::size_t i = 0; i < points.size(); ++i) {
             const cv::Point2f f = dense.at<cv::Point2f>(points[i]);
-            d.push_back(std::hypot(flows[i].x - f.x, flows[i].y - f.y));
+            if (flows[i].x != f.x || flows[i].y != f.y) ++different;
         }
-        std::sort(d.begin(), d.end());
-        EXPECT_LT(d[d.size() / 2], 1e-4);
-        EXPECT_LT(d[d.size() * 9 / 10], 1e-4);
-        EXPECT_LT(d.back(), 0.01);
+        EXPECT_EQ(different, 0);
         prev = curr;
     }
 }
