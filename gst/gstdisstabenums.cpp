@@ -165,12 +165,12 @@ gst_disstab_flow_get_type (void)
         "DIS optical flow, ultrafast preset: the cheapest, less accurate",
         "dis" },
     { GST_DISSTAB_FLOW_DIS_FINE,
-        "DIS optical flow down to pyramid level 1 (default): as accurate as "
-        "Farneback and cheaper (docs/performance.md)",
+        "DIS optical flow down to pyramid level 1: as accurate as Farneback "
+        "and cheaper (docs/performance.md)",
         "dis-fine" },
     { GST_DISSTAB_FLOW_DIS_SPARSE,
-        "dis-fine's inverse search with the flow computed only where it is "
-        "sampled: the same flow to float rounding, about 1.35x the frame rate "
+        "dis-fine's flow computed only where it is sampled (default): the "
+        "same flow, bit for bit, for a fifth fewer instructions per frame "
         "(docs/performance.md)",
         "dis-sparse" },
     { 0, NULL, NULL },

@@ -88,12 +88,11 @@ typedef enum {
  *   preset): several times cheaper; with the Lucas-Kanade refinement of
  *   the camera cluster it is as accurate (docs/accuracy.md), except with
  *   an object over a third of the frame.
- * @GST_DISSTAB_FLOW_DIS_FINE: DIS down to pyramid level 1, the default: as
- *   accurate as Farneback, also with a large moving object, about 3x
- *   faster.
- * @GST_DISSTAB_FLOW_DIS_SPARSE: the inverse search of dis-fine with its
- *   flow computed only where it is sampled (no dense field): the same flow
- *   to float rounding, about 1.35x the frame rate (docs/performance.md).
+ * @GST_DISSTAB_FLOW_DIS_FINE: DIS down to pyramid level 1: as accurate as
+ *   Farneback, also with a large moving object, about 3x faster.
+ * @GST_DISSTAB_FLOW_DIS_SPARSE: the default: dis-fine's flow computed only
+ *   where it is sampled (no dense field), the same flow bit for bit, a
+ *   fifth fewer instructions per frame (docs/performance.md).
  *
  * The dense flow behind method=kmeans. Numerically identical to
  * disstab::DenseFlowKind.

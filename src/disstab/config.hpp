@@ -121,7 +121,8 @@ enum class DenseFlowKind : int {
     /// moving object (docs/accuracy.md), where the coarser DIS is not.
     DISFine = 2,
     /// DIS fine's inverse search (src/flow/sparse_dis_flow.hpp), its flow
-    /// computed only at the sampled grid points instead of densely.
+    /// computed only where it is sampled instead of densely: the same flow,
+    /// bit for bit, for a fifth fewer instructions per frame.
     DISSparse = 3,
 };
 
@@ -135,9 +136,10 @@ struct FarnebackOptions {
 };
 
 struct KMeansFlowOptions {
-    /// DIS fine: the fastest flow as accurate as Farneback on every accuracy
-    /// sequence and clip measured (docs/performance.md, issue 14).
-    DenseFlowKind flow = DenseFlowKind::DISFine;
+    /// DIS fine's flow, computed only where it is sampled: the fastest flow as
+    /// accurate as Farneback on every accuracy sequence and clip measured
+    /// (dis-fine's, bit for bit; docs/performance.md, issue 14).
+    DenseFlowKind flow = DenseFlowKind::DISSparse;
     FarnebackOptions farneback;
     int grid_step_px = 8;  ///< flow sampled every grid_step_px (analysis pixels)
     int border_px = 8;     ///< no samples this close to the edge (flow is unreliable there)
