@@ -284,6 +284,55 @@ TEST(CausalGimbal, RemovesMostHandheldShakeInsideTheBudget) {
     EXPECT_LT(true_jitter(out, poses, intended), 0.3 * input);
 }
 
+// The fast-move tests' paths: mild shake, the same with a whip pan (24
+// px/frame for 16 frames from frame 80), and strong shake with a slow pan.
+namespace {
+
+struct FastMoveProfiles {
+    synth::ShakeProfile mild, whip, strong;
+};
+
+FastMoveProfiles fast_move_profiles() {
+    FastMoveProfiles p;
+    p.mild.jitter_px = 2.0;
+    p.mild.jitter_deg = 0.25;
+    p.mild.correlation_frames = 2.0;
+    p.mild.seed = 515;
+    p.whip = p.mild;
+    p.whip.whip_start_frame = 80;
+    p.whip.whip_px_per_frame = {24.0, 2.0};
+    p.whip.whip_frames = 16;
+    p.whip.whip_ramp_frames = 3;
+    p.strong = p.mild;
+    p.strong.jitter_px = 10.0;
+    p.strong.jitter_deg = 1.5;
+    p.strong.pan_px_per_frame = {0.5, 0.0};
+    return p;
+}
+
+struct WhipJitter {
+    double input, with, without;
+};
+
+// True jitter on the whip path: the input's, and the plan's with its
+// fast-move rule (`plan(raw, on)`) and without it (`plan(raw, 0)`); every
+// frame of the first checked against the 8% budget.
+template <class Plan>
+WhipJitter whip_jitter(const synth::ShakeProfile& whip, int n, const Plan& plan, double on) {
+    const auto poses = synth::camera_path(whip, n);
+    const auto intended = synth::intended_path(whip, n);
+    const auto raw = raw_path(poses);
+    const auto out = plan(raw, on);
+    EXPECT_EQ(out.size(), raw.size());
+    const CropBudget budget = CropBudget::for_frame(0.08, kSize);
+    for (std::size_t i = 0; i < std::min(out.size(), raw.size()); ++i)
+        EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << "frame " << i;
+    return {true_jitter(raw, poses, intended), true_jitter(out, poses, intended),
+            true_jitter(plan(raw, 0.0), poses, intended)};
+}
+
+}  // namespace
+
 // A whip pan (24 px/frame for 16 frames) under mild shake: the causal
 // gimbal cannot follow it, and clamped at the budget's edge its output
 // jumps by the whole margin against the intended view (on this path it
@@ -293,20 +342,9 @@ TEST(CausalGimbal, RemovesMostHandheldShakeInsideTheBudget) {
 // whip, and strong shake, never trigger it (the output is bit for bit the
 // gimbal's without the fast-move rule).
 TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
-    synth::ShakeProfile mild;
-    mild.jitter_px = 2.0;
-    mild.jitter_deg = 0.25;
-    mild.correlation_frames = 2.0;
-    mild.seed = 515;
-    synth::ShakeProfile whip = mild;
-    whip.whip_start_frame = 80;
-    whip.whip_px_per_frame = {24.0, 2.0};
-    whip.whip_frames = 16;
-    whip.whip_ramp_frames = 3;
-    synth::ShakeProfile strong = mild;
-    strong.jitter_px = 10.0;
-    strong.jitter_deg = 1.5;
-    strong.pan_px_per_frame = {0.5, 0.0};
+    const FastMoveProfiles profiles = fast_move_profiles();
+    const synth::ShakeProfile &mild = profiles.mild, &whip = profiles.whip,
+                              &strong = profiles.strong;
     const int n = 240;
     auto plan = [&](const std::vector<RigidTransform>& raw, double factor) {
         StabilizerConfig c = planner_config(0, 0.08);
@@ -317,16 +355,7 @@ TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
     const double factor = PlannerOptions{}.fast_move_factor;
     ASSERT_GT(factor, 0);
     {
-        const auto poses = synth::camera_path(whip, n);
-        const auto intended = synth::intended_path(whip, n);
-        const auto raw = raw_path(poses);
-        const auto out = plan(raw, factor);
-        const CropBudget budget = CropBudget::for_frame(0.08, kSize);
-        for (std::size_t i = 0; i < out.size(); ++i)
-            EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << "frame " << i;
-        const double input = true_jitter(raw, poses, intended);
-        const double with = true_jitter(out, poses, intended);
-        const double without = true_jitter(plan(raw, 0.0), poses, intended);
+        const auto [input, with, without] = whip_jitter(whip, n, plan, factor);
         EXPECT_LT(with, 0.5 * input) << with << " " << without << " " << input;
         EXPECT_LT(with, 0.5 * without) << with << " " << without << " " << input;
     }
@@ -350,20 +379,9 @@ TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
 // and the mild and strong shake without a whip never trigger it (bit for
 // bit the same plan).
 TEST(WindowPlan, FollowsAFastMoveAndNothingElse) {
-    synth::ShakeProfile mild;
-    mild.jitter_px = 2.0;
-    mild.jitter_deg = 0.25;
-    mild.correlation_frames = 2.0;
-    mild.seed = 515;
-    synth::ShakeProfile whip = mild;
-    whip.whip_start_frame = 80;
-    whip.whip_px_per_frame = {24.0, 2.0};
-    whip.whip_frames = 16;
-    whip.whip_ramp_frames = 3;
-    synth::ShakeProfile strong = mild;
-    strong.jitter_px = 10.0;
-    strong.jitter_deg = 1.5;
-    strong.pan_px_per_frame = {0.5, 0.0};
+    const FastMoveProfiles profiles = fast_move_profiles();
+    const synth::ShakeProfile &mild = profiles.mild, &whip = profiles.whip,
+                              &strong = profiles.strong;
     const int n = 240;
     const double scale = PlannerOptions{}.fast_move_follow_scale;
     ASSERT_GT(scale, 1.0);
@@ -375,17 +393,7 @@ TEST(WindowPlan, FollowsAFastMoveAndNothingElse) {
             auto s = make_smoother(c);
             return run(*s, raw);
         };
-        const auto poses = synth::camera_path(whip, n);
-        const auto intended = synth::intended_path(whip, n);
-        const auto raw = raw_path(poses);
-        const auto out = plan(raw, scale);
-        ASSERT_EQ(out.size(), raw.size());
-        const CropBudget budget = CropBudget::for_frame(0.08, kSize);
-        for (std::size_t i = 0; i < out.size(); ++i)
-            EXPECT_TRUE(budget.holds(compose(out[i], inverse(raw[i])))) << "frame " << i;
-        const double input = true_jitter(raw, poses, intended);
-        const double with = true_jitter(out, poses, intended);
-        const double without = true_jitter(plan(raw, 0.0), poses, intended);
+        const auto [input, with, without] = whip_jitter(whip, n, plan, scale);
         EXPECT_LT(with, 0.6 * input) << lookahead << ": " << with << " " << without << " " << input;
         EXPECT_LT(with, 0.8 * without)
             << lookahead << ": " << with << " " << without << " " << input;

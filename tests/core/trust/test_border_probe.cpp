@@ -7,8 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "estimators/block_matching_estimator.hpp"
 #include "../hard_scene_frames.hpp"
+#include "estimators/block_matching_estimator.hpp"
 #include "synthetic/synthetic_scene.hpp"
 #include "trust/border_probe.hpp"
 #include "trust/motion_trust.hpp"
@@ -96,7 +96,8 @@ TEST(BorderProbe, MotionBlurIsNoResidual) {
             const MotionEstimate e = block.estimate(prev, curr);
             if (e.ok) {
                 const double step = corner_distance_px(e.motion, {}, curr.size());
-                const BorderVerdict v = probe.check(prev, curr, e.motion, std::max(step, last_step));
+                const BorderVerdict v =
+                    probe.check(prev, curr, e.motion, std::max(step, last_step));
                 const BorderVerdict fixed = probe.check(prev, curr, e.motion, 0.0);
                 replaced += v.has_say && v.residual_px >= override_px;
                 replaced_fixed += fixed.has_say && fixed.residual_px >= override_px;
