@@ -412,13 +412,6 @@ struct BorderProbeOptions {
     /// A residual this large (analysis px at the corners) means the estimate
     /// followed something other than the border: the border's motion wins.
     double override_px = 0.6;
-    /// The patches' phase correlation low-passes its normalised spectrum by
-    /// a Gaussian of peak_sigma cycles/px, narrowed to
-    /// blur_lowpass_px_cycles / (the frames' motion at the corners, analysis
-    /// px) against motion blur, never under min_blur_sigma (as method=phase).
-    double peak_sigma = 0.15;
-    double blur_lowpass_px_cycles = 0.5;
-    double min_blur_sigma = 0.04;
 };
 
 /// How far each estimate is trusted over time (src/trust/motion_trust.hpp).

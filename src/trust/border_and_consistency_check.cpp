@@ -20,14 +20,13 @@ void BorderAndConsistencyCheck::retune(const StabilizerConfig& config) {
 }
 
 void BorderAndConsistencyCheck::restart() {
-    last_step_px_ = 0;
     trust_.reset();
     easing_.reset();
 }
 
 MotionEstimate BorderAndConsistencyCheck::check(const cv::Mat& from, const cv::Mat& to,
                                                 MotionEstimate e, cv::Size full, bool consecutive) {
-    ask_the_border(from, to, e, full, consecutive);
+    ask_the_border(from, to, e, full);
     // Temporal consistency compares motions between consecutive frames; a
     // motion against a reference frame is a different quantity.
     if (consecutive) e.confidence = trust_.assess(e, full).confidence;
@@ -43,7 +42,7 @@ double BorderAndConsistencyCheck::correction_gain(const MotionEstimate& final_es
 // estimate, the estimate followed something in front of the background and
 // the border's motion replaces it.
 void BorderAndConsistencyCheck::ask_the_border(const cv::Mat& from, const cv::Mat& to,
-                                               MotionEstimate& e, cv::Size full, bool consecutive) {
+                                               MotionEstimate& e, cv::Size full) {
     // Only a check: where the estimator found nothing (weak texture), a
     // motion made from the ring alone was measured to do harm (0.99x on
     // weak-texture): never an estimate from nothing.
@@ -55,22 +54,12 @@ void BorderAndConsistencyCheck::ask_the_border(const cv::Mat& from, const cv::Ma
     const double sx = double(from.cols) / full.width;
     const double sy = double(from.rows) / full.height;
     const RigidTransform m{e.motion.dx_px * sx, e.motion.dy_px * sy, e.motion.angle_rad};
-    // Each frame is blurred by the steps on both sides of it: the larger of
-    // this step and the previous one (at the corners) sets the ring's
-    // low-pass. A motion against a reference frame is no step: no blur
-    // follows from it.
-    double blur_px = 0.0;
-    if (consecutive) {
-        const double step_px = corner_distance_px(m, {}, from.size());
-        blur_px = std::max(step_px, last_step_px_);
-        last_step_px_ = step_px;
-    }
-    const BorderVerdict v = border_.check(from, to, m, blur_px);
+    const BorderVerdict v = border_.check(from, to, m);
     if (!v.has_say || v.residual_px < border_options_.override_px) return;
     RigidTransform b = compose(v.residual, m);
     // Once more from there: near zero shift the patches overlap the most and
     // their peaks are the sharpest.
-    const BorderVerdict again = border_.check(from, to, b, blur_px);
+    const BorderVerdict again = border_.check(from, to, b);
     if (again.has_say) b = compose(again.residual, b);
     e.motion = {b.dx_px / sx, b.dy_px / sy, b.angle_rad};
     e.scale = 1.0;

@@ -10,24 +10,6 @@
 
 namespace disstab {
 
-namespace {
-
-/// Sub-pixel offset of a peak from three samples: a parabola through their
-/// logs, exact for the Gaussian peak the low-pass below makes (as in
-/// method=phase, src/estimators/phase_correlation_estimator.cpp); a parabola
-/// on the values where a sample is not positive.
-double peak_offset(double left, double centre, double right) {
-    if (left > 0 && centre > 0 && right > 0) {
-        const double l = std::log(left), c = std::log(centre), r = std::log(right);
-        const double curvature = l - 2 * c + r;
-        if (curvature < 0) return std::clamp(0.5 * (l - r) / curvature, -0.5, 0.5);
-    }
-    const double curvature = left - 2 * centre + right;
-    return curvature < 0 ? std::clamp(0.5 * (left - right) / curvature, -0.5, 0.5) : 0.0;
-}
-
-}  // namespace
-
 // The patches keep their sizes from frame to frame: their windows too.
 const cv::Mat& BorderProbe::window(cv::Size size) {
     for (const auto& [s, w] : windows_)
@@ -37,84 +19,8 @@ const cv::Mat& BorderProbe::window(cv::Size size) {
     return windows_.back().second;
 }
 
-// Gaussian weights (sigma cycles/px) of a dft_size spectrum, DFT layout,
-// and their mean (the peak of identical patches); kept per size and sigma.
-const BorderProbe::Lowpass& BorderProbe::lowpass(cv::Size dft_size, double sigma) {
-    for (const Lowpass& l : lowpasses_)
-        if (l.size == dft_size && l.sigma == sigma) return l;
-    if (lowpasses_.size() >= 32) lowpasses_.clear();  // a few sizes x sigmas in practice
-    Lowpass l;
-    l.size = dft_size;
-    l.sigma = sigma;
-    l.weights.create(dft_size, CV_32F);
-    const int W = dft_size.width, H = dft_size.height;
-    for (int y = 0; y < H; ++y) {
-        const double fy = double(y <= H / 2 ? y : y - H) / H;
-        float* row = l.weights.ptr<float>(y);
-        for (int x = 0; x < W; ++x) {
-            const double fx = double(x <= W / 2 ? x : x - W) / W;
-            row[x] = float(std::exp(-(fx * fx + fy * fy) / (2 * sigma * sigma)));
-        }
-    }
-    l.ideal_peak = std::max(1e-12, cv::mean(l.weights)[0]);
-    lowpasses_.push_back(std::move(l));
-    return lowpasses_.back();
-}
-
-// Phase correlation of two zero-mean patches under a Hanning window, its
-// normalised cross-power spectrum low-passed by a Gaussian and the peak
-// located by a Gaussian fit (Kuglin & Hines 1975; the low-pass and the fit
-// as method=phase has them). Not cv::phaseCorrelate: its sub-pixel step, a
-// weighted centroid on the raw peak, is biased towards the integer peak by
-// up to 0.2 px, and the ring measures residuals near zero, where that bias
-// pulls it back to the estimate; on the plain, noisy background of the
-// large-object-plain profile, where the ring replaces the estimate on
-// nearly every frame, the whitened spectrum's noisy high frequencies cost
-// as much again (0.40 against 0.30 px RMS for the ring alone, 150 frames).
-cv::Point2d BorderProbe::correlate(const cv::Mat& a, const cv::Mat& b, double sigma,
-                                   double& response) {
-    const cv::Size dft_size(cv::getOptimalDFTSize(a.cols), cv::getOptimalDFTSize(a.rows));
-    const cv::Mat& win = window(a.size());
-    padded_a_.create(dft_size, CV_32F);
-    padded_b_.create(dft_size, CV_32F);
-    padded_a_.setTo(0);
-    padded_b_.setTo(0);
-    const cv::Rect inside({0, 0}, a.size());
-    cv::multiply(a, win, padded_a_(inside));
-    cv::multiply(b, win, padded_b_(inside));
-    cv::dft(padded_a_, spectrum_a_, cv::DFT_COMPLEX_OUTPUT);
-    cv::dft(padded_b_, spectrum_b_, cv::DFT_COMPLEX_OUTPUT);
-    const Lowpass& lp = lowpass(dft_size, sigma);
-    cross_.create(dft_size, CV_32FC2);
-    for (int y = 0; y < dft_size.height; ++y) {
-        const cv::Vec2f* fa = spectrum_a_.ptr<cv::Vec2f>(y);
-        const cv::Vec2f* fb = spectrum_b_.ptr<cv::Vec2f>(y);
-        const float* w = lp.weights.ptr<float>(y);
-        cv::Vec2f* c = cross_.ptr<cv::Vec2f>(y);
-        for (int x = 0; x < dft_size.width; ++x) {
-            // b * conj(a): peaks at the shift of b relative to a.
-            const float re = fb[x][0] * fa[x][0] + fb[x][1] * fa[x][1];
-            const float im = fb[x][1] * fa[x][0] - fb[x][0] * fa[x][1];
-            const float mag = std::sqrt(re * re + im * im);
-            const float k = mag > 0 ? w[x] / mag : 0.0f;
-            c[x] = {re * k, im * k};
-        }
-    }
-    cv::idft(cross_, surface_, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
-    cv::Point at;
-    double peak = 0;
-    cv::minMaxLoc(surface_, nullptr, &peak, nullptr, &at);
-    const int W = surface_.cols, H = surface_.rows;
-    auto value = [&](int x, int y) { return double(surface_.at<float>((y + H) % H, (x + W) % W)); };
-    const double dx = peak_offset(value(at.x - 1, at.y), peak, value(at.x + 1, at.y));
-    const double dy = peak_offset(value(at.x, at.y - 1), peak, value(at.x, at.y + 1));
-    const int ix = at.x > W / 2 ? at.x - W : at.x, iy = at.y > H / 2 ? at.y - H : at.y;
-    response = std::clamp(peak / lp.ideal_peak, 0.0, 1.0);
-    return {ix + dx, iy + dy};
-}
-
 BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
-                                 const RigidTransform& motion, double blur_motion_px) {
+                                 const RigidTransform& motion) {
     BorderVerdict v;
     if (!options_.enabled) return v;
     // The analysis frames: 8-bit luma, one size (src/stabilizer.cpp).
@@ -159,18 +65,6 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         warped_.create(largest, CV_8U);
         valid_.create(largest, CV_8U);
     }
-    // Motion blur: frames that moved blur_motion_px are smeared over up to
-    // a shutter's share of it, each its own way (the shake turns between
-    // them); above ~1 / (blur length) cycles/px the phases say where the
-    // smears went, not the scene. On 10 fps extreme shake (8-18 analysis px
-    // between frames, a half-frame shutter) the ring at the fixed low-pass
-    // saw 0.6-1.4 px of such residual and replaced the estimate on 15 of
-    // 150 frames; low-passed at blur_lowpass_px_cycles / motion, on none.
-    // The quantisation keeps the weights cached.
-    double sigma = options_.peak_sigma;
-    if (options_.blur_lowpass_px_cycles > 0 && blur_motion_px > 0)
-        sigma = std::min(sigma, options_.blur_lowpass_px_cycles / blur_motion_px);
-    sigma = std::max(options_.min_blur_sigma, 0.005 * std::round(sigma / 0.005));
     shifts_.clear();
     cv::Mat a, b;
     for (const cv::Rect& r : patches) {
@@ -192,9 +86,10 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         // faint texture's.
         a -= cv::mean(a)[0];
         b -= cv::mean(b)[0];
+        const cv::Mat& win = window(r.size());
         double response = 0.0;
         // warped(p) ~ curr(p + s): the border moved by s more than the estimate says.
-        const cv::Point2d s = correlate(a, b, sigma, response);
+        const cv::Point2d s = cv::phaseCorrelate(a, b, win, &response);
         if (!(response >= options_.min_response) || !std::isfinite(s.x) || !std::isfinite(s.y))
             continue;
         if (std::fabs(s.x) > 0.4 * r.width || std::fabs(s.y) > 0.4 * r.height) continue;

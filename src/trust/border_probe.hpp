@@ -35,29 +35,16 @@ class BorderProbe {
 public:
     explicit BorderProbe(const BorderProbeOptions& options = {}) : options_(options) {}
 
-    /// `motion` takes prev to curr (analysis pixels, about frame_centre);
-    /// `blur_motion_px`: how far the frames moved (at the corners, analysis
-    /// px), for the low-pass against their motion blur (0: none).
+    /// `motion` takes prev to curr (analysis pixels, about frame_centre).
     BorderVerdict check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
-                        const RigidTransform& motion, double blur_motion_px = 0.0);
+                        const RigidTransform& motion);
 
 private:
-    struct Lowpass {
-        cv::Size size;
-        double sigma = 0;
-        cv::Mat weights;  ///< CV_32F
-        double ideal_peak = 1;
-    };
     const cv::Mat& window(cv::Size size);
-    const Lowpass& lowpass(cv::Size dft_size, double sigma);
-    /// Shift of b relative to a (b(p) ~ a(p - s)) and the peak's response, 0..1.
-    cv::Point2d correlate(const cv::Mat& a, const cv::Mat& b, double sigma, double& response);
 
     BorderProbeOptions options_;
     std::vector<std::pair<cv::Size, cv::Mat>> windows_;  ///< Hanning windows by patch size
-    std::vector<Lowpass> lowpasses_;
     cv::Mat warped_, valid_;  ///< one patch of the warped previous frame, its coverage
-    cv::Mat padded_a_, padded_b_, spectrum_a_, spectrum_b_, cross_, surface_;  // scratch
     Correspondences shifts_;
 };
 
