@@ -94,7 +94,8 @@ gst_disstab_method_get_type (void)
         "2021)",
         "kmeans" },
     { GST_DISSTAB_METHOD_BLOCK,
-        "16x16 block matching, MSE, search -15..15; median + robust rigid fit",
+        "16x16 block matching, MSE, search -15..15 (+-30 coarse to fine on a "
+        "frame beyond it); median + robust rigid fit",
         "block" },
     { GST_DISSTAB_METHOD_PHASE,
         "Phase correlation of the frame and of 4x4 tiles; rigid fit", "phase" },
