@@ -374,8 +374,9 @@ TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
 // move (src/plan/fast_move.hpp): rounding a whip pan's start and end, it
 // left the view up to 15 px off the intended one for several frames (on
 // bench/smoother-tradeoff's whip-pan the output was shakier than the input
-// at 30 frames and two-pass). Here it is 0.48-0.52 of the input's true
-// jitter and 0.59-0.72 of the unpinned plan's (asserted: below 0.6 and 0.8),
+// at 30 frames and two-pass). Here it is 0.48 / 0.52 / 0.30 of the input's
+// true jitter at 15 / 30 frames / two-pass and 0.72 / 0.59 / 0.34 of the
+// unpinned plan's (asserted: below 0.6 and 0.8),
 // and the mild and strong shake without a whip never trigger it (bit for
 // bit the same plan).
 TEST(WindowPlan, FollowsAFastMoveAndNothingElse) {
