@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <cmath>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace disstab {
 
@@ -47,7 +52,19 @@ void seed_centres(const float* data, int n, int k, cv::RNG& rng, float* centres,
                 if (p <= 0) break;
             }
             const float* q = data + 2 * ci;
-            for (int i = 0; i < n; ++i) tdist2[i] = std::min(dist2(data + 2 * i, q), dist[i]);
+            int i = 0;
+#if defined(__SSE2__)
+            // std::min(d, dist) is (dist < d) ? dist : d, which is minps(dist, d).
+            const __m128 qx = _mm_set1_ps(q[0]), qy = _mm_set1_ps(q[1]);
+            for (; i + 4 <= n; i += 4) {
+                const __m128 p01 = _mm_loadu_ps(data + 2 * i), p23 = _mm_loadu_ps(data + 2 * i + 4);
+                const __m128 t0 = _mm_sub_ps(_mm_shuffle_ps(p01, p23, _MM_SHUFFLE(2, 0, 2, 0)), qx);
+                const __m128 t1 = _mm_sub_ps(_mm_shuffle_ps(p01, p23, _MM_SHUFFLE(3, 1, 3, 1)), qy);
+                const __m128 d = _mm_add_ps(_mm_mul_ps(t0, t0), _mm_mul_ps(t1, t1));
+                _mm_storeu_ps(tdist2 + i, _mm_min_ps(_mm_loadu_ps(dist + i), d));
+            }
+#endif
+            for (; i < n; ++i) tdist2[i] = std::min(dist2(data + 2 * i, q), dist[i]);
             double s = 0;  // in order, as OpenCV 4.6 sums it
             for (int i = 0; i < n; ++i) s += tdist2[i];
             if (s < best_sum) {
@@ -64,6 +81,52 @@ void seed_centres(const float* data, int n, int k, cv::RNG& rng, float* centres,
     for (int c = 0; c < k; ++c) {
         centres[2 * c] = data[2 * chosen[std::size_t(c)]];
         centres[2 * c + 1] = data[2 * chosen[std::size_t(c)] + 1];
+    }
+}
+
+// The assignment pass: each point to its nearest centre, the first of
+// equals, as OpenCV's loop compares them (a double of each float distance,
+// `min > d`). Four points at a time in SSE2 (the x86-64 baseline): the
+// distances are the same float operations lane by lane (no fused
+// multiply-add, see dist2), and a float comparison orders them as their
+// doubles do; a running minimum that starts at +inf takes no infinite
+// distance, as OpenCV's DBL_MAX does not, so the labels are its labels.
+// (The minimum distances themselves are not kept: the last pass recomputes
+// them.) Most of the gap statistic's cost was this loop.
+void assign_labels(const float* x, int n, const float* centres, int k, int* labels) {
+    int i = 0;
+#if defined(__SSE2__)
+    for (; i + 4 <= n; i += 4) {
+        const __m128 p01 = _mm_loadu_ps(x + 2 * i), p23 = _mm_loadu_ps(x + 2 * i + 4);
+        const __m128 px = _mm_shuffle_ps(p01, p23, _MM_SHUFFLE(2, 0, 2, 0));
+        const __m128 py = _mm_shuffle_ps(p01, p23, _MM_SHUFFLE(3, 1, 3, 1));
+        __m128 best_d = _mm_set1_ps(HUGE_VALF);
+        __m128i best_c = _mm_setzero_si128();
+        for (int c = 0; c < k; ++c) {
+            const __m128 t0 = _mm_sub_ps(px, _mm_set1_ps(centres[2 * c]));
+            const __m128 t1 = _mm_sub_ps(py, _mm_set1_ps(centres[2 * c + 1]));
+            const __m128 d = _mm_add_ps(_mm_mul_ps(t0, t0), _mm_mul_ps(t1, t1));
+            const __m128 closer = _mm_cmpgt_ps(best_d, d);
+            best_d = _mm_or_ps(_mm_and_ps(closer, d), _mm_andnot_ps(closer, best_d));
+            const __m128i mask = _mm_castps_si128(closer);
+            best_c = _mm_or_si128(_mm_and_si128(mask, _mm_set1_epi32(c)),
+                                  _mm_andnot_si128(mask, best_c));
+        }
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(labels + i), best_c);
+    }
+#endif
+    for (; i < n; ++i) {
+        const float* p = x + 2 * i;
+        int best = 0;
+        double min_dist = DBL_MAX;
+        for (int c = 0; c < k; ++c) {
+            const double d = dist2(p, centres + 2 * c);
+            if (min_dist > d) {
+                min_dist = d;
+                best = c;
+            }
+        }
+        labels[i] = best;
     }
 }
 
@@ -164,20 +227,7 @@ double kmeans_2d(const cv::Mat& data, int k, int attempts, int max_iterations, d
                 compactness = cv::sum(cv::Mat(1, n, CV_64F, dists.data()))[0];
                 break;
             }
-            for (int i = 0; i < n; ++i) {
-                const float* p = x + 2 * i;
-                int best = 0;
-                double min_dist = DBL_MAX;
-                for (int c = 0; c < k; ++c) {
-                    const double d = dist2(p, centres + 2 * c);
-                    if (min_dist > d) {
-                        min_dist = d;
-                        best = c;
-                    }
-                }
-                dists[std::size_t(i)] = min_dist;
-                labels[std::size_t(i)] = best;
-            }
+            assign_labels(x, n, centres, k, labels.data());
         }
         if (compactness < best_compactness) {
             best_compactness = compactness;

@@ -21,6 +21,36 @@ constexpr float kInf = 1e10f;
 
 }  // namespace
 
+// cv::resize's coordinates along one axis, from a field of `src` samples to
+// `dst`: computed in double, rounded to float, as cv::resize does.
+// Horizontally, beyond an edge the weight goes to the edge column;
+// vertically, the rows are clamped and both weights kept (i, i1).
+void SparseDisFlow::ResizeAxis::build(int src_size, int dst_size, bool horizontal) {
+    if (src == src_size && dst == dst_size && horizontal_ == horizontal) return;
+    src = src_size;
+    dst = dst_size;
+    horizontal_ = horizontal;
+    i.resize(std::size_t(dst));
+    i1.resize(std::size_t(dst));
+    f.resize(std::size_t(dst));
+    const double scale = 1.0 / (double(dst) / double(src));
+    for (int p = 0; p < dst; ++p) {
+        float c = float((double(float(p)) + 0.5) * scale - 0.5);
+        int c0 = int(std::floor(c));
+        c -= float(c0);
+        if (horizontal) {
+            if (c0 < 0) c0 = 0, c = 0;
+            if (c0 >= src - 1) c0 = src - 1, c = 0;
+            i[std::size_t(p)] = c0;
+            i1[std::size_t(p)] = c0;
+        } else {
+            i[std::size_t(p)] = std::min(std::max(c0, 0), src - 1);
+            i1[std::size_t(p)] = std::min(std::max(c0 + 1, 0), src - 1);
+        }
+        f[std::size_t(p)] = c;
+    }
+}
+
 // The patch arithmetic in eight-wide vectors (GCC vector extensions: AVX2 in
 // the AVX2 clone, two SSE halves in the baseline one; element-wise IEEE
 // operations and a fixed reduction order, so both give the same numbers).
@@ -381,27 +411,15 @@ namespace {
 // cv::resize's bilinear interpolation (pixel centres aligned, the edges
 // clamped) of a src_w x src_h field to dst_w x dst_h, read at (x, y) of the
 // destination: only the (up to) four source values it needs are asked for.
-// For a 2x reduction cv::resize averages 2x2 blocks, which is the same.
-template <class Field>
-cv::Point2f resized_at(Field&& field, int src_w, int src_h, int dst_w, int dst_h, float x,
-                       float y) {
-    // cv::resize's coordinates: computed in double, rounded to float.
-    auto coord = [](float p, int dst, int src, int& i0, float& f) {
-        const double scale = 1.0 / (double(dst) / double(src));
-        f = float((double(p) + 0.5) * scale - 0.5);
-        i0 = int(std::floor(f));
-        f -= float(i0);
-    };
-    int xi, yi;
-    float fx, fy;
-    coord(x, dst_w, src_w, xi, fx);
-    coord(y, dst_h, src_h, yi, fy);
-    // Horizontally, beyond an edge the weight goes to the edge column;
-    // vertically, the rows are clamped and both weights kept.
-    if (xi < 0) xi = 0, fx = 0;
-    if (xi >= src_w - 1) xi = src_w - 1, fx = 0;
-    const int y0 = std::min(std::max(yi, 0), src_h - 1),
-              y1 = std::min(std::max(yi + 1, 0), src_h - 1);
+// For a 2x reduction cv::resize averages 2x2 blocks, which is the same. The
+// coordinates of each destination column and row come from `ax` and `ay`
+// (ResizeAxis: computed once per size, not once per read).
+template <class Field, class Axis>
+cv::Point2f resized_at(Field&& field, const Axis& ax, const Axis& ay, int x, int y) {
+    const int xi = ax.i[std::size_t(x)];
+    const float fx = ax.f[std::size_t(x)];
+    const int y0 = ay.i[std::size_t(y)], y1 = ay.i1[std::size_t(y)];
+    const float fy = ay.f[std::size_t(y)];
     auto row = [&](int r) {
         const cv::Point2f a = field(xi, r);
         if (fx == 0) return a;
@@ -416,9 +434,9 @@ cv::Point2f resized_at(Field&& field, int src_w, int src_h, int dst_w, int dst_h
 }  // namespace
 
 // The coarse level's dense flow resized to a w x h grid, read at (x, y).
-cv::Point2f SparseDisFlow::upsampled(const Level& coarse, int w, int h, float x, float y) const {
-    return resized_at([&](int u, int v) { return dense_at(coarse, u, v); }, coarse.w, coarse.h, w,
-                      h, x, y);
+cv::Point2f SparseDisFlow::upsampled(const Level& coarse, const Level& fine, int x, int y) const {
+    return resized_at([&](int u, int v) { return dense_at(coarse, u, v); }, fine.up_x, fine.up_y, x,
+                      y);
 }
 
 cv::Point2f SparseDisFlow::finest_dense(int x, int y) {
@@ -434,9 +452,8 @@ cv::Point2f SparseDisFlow::finest_dense(int x, int y) {
 // OpenCV's last steps: the finest level's dense flow resized to the frame
 // and scaled to its pixels.
 cv::Point2f SparseDisFlow::frame_flow(int x, int y) {
-    const Level& f = levels_[finest_];
-    return float(1 << finest_) * resized_at([&](int u, int v) { return finest_dense(u, v); }, f.w,
-                                            f.h, frame_.width, frame_.height, float(x), float(y));
+    return float(1 << finest_) *
+           resized_at([&](int u, int v) { return finest_dense(u, v); }, frame_x_, frame_y_, x, y);
 }
 
 // What cv::DISOpticalFlow does with the flow it is handed (the previous
@@ -448,7 +465,9 @@ void SparseDisFlow::make_temporal_candidates() {
     cand_x_.assign(coarsest_ + 1, {});
     cand_y_.assign(coarsest_ + 1, {});
     for (int level = finest_; level <= coarsest_; ++level) {
-        const Level& l = levels_[level];
+        Level& l = levels_[level];
+        l.cand_x.build(frame_.width, l.w, true);
+        l.cand_y.build(frame_.height, l.h, false);
         const float scale = 1.0f / float(1 << level);
         std::vector<float>& cx = cand_x_[level];
         std::vector<float>& cy = cand_y_[level];
@@ -457,9 +476,9 @@ void SparseDisFlow::make_temporal_candidates() {
         for (int is = 0; is < l.hs; ++is)
             for (int js = 0; js < l.ws; ++js) {
                 const cv::Point2f v =
-                    scale * resized_at([&](int u, int w) { return frame_flow(u, w); }, frame_.width,
-                                       frame_.height, l.w, l.h, float(js * kStride + kPatch / 2),
-                                       float(is * kStride + kPatch / 2));
+                    scale * resized_at([&](int u, int w) { return frame_flow(u, w); }, l.cand_x,
+                                       l.cand_y, js * kStride + kPatch / 2,
+                                       is * kStride + kPatch / 2);
                 cx[is * l.ws + js] = v.x;
                 cy[is * l.ws + js] = v.y;
             }
@@ -500,11 +519,12 @@ void SparseDisFlow::calc(const cv::Mat& prev, const cv::Mat& curr,
             // (OpenCV reads the upsampled flow at the patch's corner plus
             // half a patch), doubled to this level's pixels.
             const Level& coarse = levels_[level + 1];
+            l.up_x.build(coarse.w, l.w, true);
+            l.up_y.build(coarse.h, l.h, false);
             for (int is = 0; is < l.hs; ++is)
                 for (int js = 0; js < l.ws; ++js) {
                     const cv::Point2f f =
-                        upsampled(coarse, l.w, l.h, float(js * kStride + kPatch / 2),
-                                  float(is * kStride + kPatch / 2));
+                        upsampled(coarse, l, js * kStride + kPatch / 2, is * kStride + kPatch / 2);
                     l.ux[is * l.ws + js] = 2 * f.x;
                     l.uy[is * l.ws + js] = 2 * f.y;
                 }
@@ -531,6 +551,8 @@ void SparseDisFlow::calc(const cv::Mat& prev, const cv::Mat& curr,
     }
 
     const Level& f = levels_[finest_];
+    frame_x_.build(f.w, frame_.width, true);
+    frame_y_.build(f.h, frame_.height, false);
     memo_.resize(std::size_t(f.w) * f.h);
     stamps_.resize(memo_.size(), 0);
     if (++stamp_ == 0) {  // wrapped: forget every stamp

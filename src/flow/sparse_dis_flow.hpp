@@ -52,6 +52,17 @@ public:
     void reset();
 
 private:
+    /// cv::resize's bilinear coordinates along one axis, per destination
+    /// sample (src/flow/sparse_dis_flow.cpp).
+    struct ResizeAxis {
+        int src = 0, dst = 0;
+        std::vector<int> i, i1;  ///< source samples (i1: the second row, vertical only)
+        std::vector<float> f;    ///< the weight of the second
+        void build(int src_size, int dst_size, bool horizontal);
+
+    private:
+        bool horizontal_ = false;
+    };
     struct Level {
         int w = 0, h = 0, ws = 0, hs = 0;
         cv::Mat i0f, gx, gy;     ///< prev as float, its Sobel gradients (CV_32F)
@@ -60,6 +71,8 @@ private:
         cv::Mat i1f;             ///< curr as float, with a replicated border
         std::vector<float> txx, tyy, txy, tx, ty;  ///< per patch: gradient sums
         std::vector<float> ux, uy;                 ///< per patch: the flow
+        ResizeAxis up_x, up_y;                     ///< the coarser level's flow resized to this one
+        ResizeAxis cand_x, cand_y;                 ///< the frame's flow resized to this level
     };
 
     void build_pyramids(const cv::Mat& prev, const cv::Mat& curr, int levels);
@@ -67,7 +80,7 @@ private:
     void init_level(int level);
     void search_level(int level);
     cv::Point2f dense_at(const Level& l, int x, int y) const;
-    cv::Point2f upsampled(const Level& coarse, int w, int h, float x, float y) const;
+    cv::Point2f upsampled(const Level& coarse, const Level& fine, int x, int y) const;
     /// The finest level's dense flow at a pixel, each pixel computed once a pair.
     cv::Point2f finest_dense(int x, int y);
     /// The flow cv::DISOpticalFlow would return at a pixel of the frame.
@@ -87,6 +100,7 @@ private:
     // pair's flow as OpenCV hands it back, resized to the level.
     std::vector<std::vector<float>> cand_x_, cand_y_;
     cv::Size cand_frame_;
+    ResizeAxis frame_x_, frame_y_;  ///< the finest level's flow resized to the frame
 };
 
 }  // namespace disstab
