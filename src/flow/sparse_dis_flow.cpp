@@ -9,6 +9,10 @@
 
 #include "util/cpu_dispatch.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace disstab {
 
 namespace {
@@ -373,6 +377,16 @@ void SparseDisFlow::prepare_level(int level) {
                                      l.tx.data(), l.ty.data());
 }
 
+#if defined(__SSE2__)
+namespace {
+// (a[0], a[1], b[0], b[1])
+inline __m128 pair_of_pairs(const float* a, const float* b) {
+    return _mm_loadh_pi(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(a)),
+                        reinterpret_cast<const __m64*>(b));
+}
+}  // namespace
+#endif
+
 // The dense flow of a level at one pixel, DIS's densification (eq. 3 of the
 // paper): the flows of the patches that cover it, each weighted by how well
 // it explains this pixel, 1 / max(1, |curr(p + u) - prev(p)|).
@@ -387,6 +401,60 @@ cv::Point2f SparseDisFlow::dense_at(const Level& l, int x, int y) const {
     const float* i1 = l.i1f.ptr<float>(kBorder) + kBorder;
     const float i0 = l.i0f.ptr<float>(y)[x];
     float su = 0, sv = 0, sw = 0;
+#if defined(__SSE2__)
+    // Away from the level's edges a pixel is in 2 x 2 patches: their four
+    // weights side by side in one SSE2 vector, each lane the scalar loop's
+    // float operations in its order (max(0, a) and min(hi, a) as minps /
+    // maxps with the operands in std::max's and std::min's order, so even a
+    // NaN goes the same way), and the three sums added in the loop's order.
+    if (ri.y == ri.x + 1 && rj.y == rj.x + 1) {
+        const int k0 = ri.x * l.ws + rj.x, k1 = k0 + l.ws;
+        const __m128 ux = pair_of_pairs(&l.ux[std::size_t(k0)], &l.ux[std::size_t(k1)]);
+        const __m128 uy = pair_of_pairs(&l.uy[std::size_t(k0)], &l.uy[std::size_t(k1)]);
+        const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+        const __m128 xm = _mm_min_ps(_mm_set1_ps(l.w - 1.0f - kEps),
+                                     _mm_max_ps(zero, _mm_add_ps(_mm_set1_ps(float(x)), ux)));
+        const __m128 ym = _mm_min_ps(_mm_set1_ps(l.h - 1.0f - kEps),
+                                     _mm_max_ps(zero, _mm_add_ps(_mm_set1_ps(float(y)), uy)));
+        const __m128i xl = _mm_cvttps_epi32(xm), yl = _mm_cvttps_epi32(ym);
+        const __m128 fxl = _mm_cvtepi32_ps(xl), fyl = _mm_cvtepi32_ps(yl);
+        const __m128 ax = _mm_sub_ps(xm, fxl), ay = _mm_sub_ps(ym, fyl);
+        const __m128 bx = _mm_sub_ps(_mm_add_ps(fxl, one), xm);
+        const __m128 by = _mm_sub_ps(_mm_add_ps(fyl, one), ym);
+        alignas(16) int xs[4], ys[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(xs), xl);
+        _mm_store_si128(reinterpret_cast<__m128i*>(ys), yl);
+        // Each lane's four taps: r0[0], r0[1] and r1[0], r1[1] as two pairs.
+        __m128 top[2], bottom[2];
+        for (int h = 0; h < 2; ++h) {
+            const float* a = i1 + ys[2 * h] * s1 + xs[2 * h];
+            const float* b = i1 + ys[2 * h + 1] * s1 + xs[2 * h + 1];
+            top[h] = pair_of_pairs(a, b);
+            bottom[h] = pair_of_pairs(a + s1, b + s1);
+        }
+        const __m128 r00 = _mm_shuffle_ps(top[0], top[1], _MM_SHUFFLE(2, 0, 2, 0));
+        const __m128 r01 = _mm_shuffle_ps(top[0], top[1], _MM_SHUFFLE(3, 1, 3, 1));
+        const __m128 r10 = _mm_shuffle_ps(bottom[0], bottom[1], _MM_SHUFFLE(2, 0, 2, 0));
+        const __m128 r11 = _mm_shuffle_ps(bottom[0], bottom[1], _MM_SHUFFLE(3, 1, 3, 1));
+        __m128 diff = _mm_mul_ps(_mm_mul_ps(ax, ay), r11);
+        diff = _mm_add_ps(diff, _mm_mul_ps(_mm_mul_ps(bx, ay), r10));
+        diff = _mm_add_ps(diff, _mm_mul_ps(_mm_mul_ps(ax, by), r01));
+        diff = _mm_add_ps(diff, _mm_mul_ps(_mm_mul_ps(bx, by), r00));
+        diff = _mm_sub_ps(diff, _mm_set1_ps(i0));
+        const __m128 mag = _mm_andnot_ps(_mm_set1_ps(-0.0f), diff);
+        const __m128 wgt = _mm_div_ps(one, _mm_max_ps(mag, one));
+        alignas(16) float w[4], wu[4], wv[4];
+        _mm_store_ps(w, wgt);
+        _mm_store_ps(wu, _mm_mul_ps(wgt, ux));
+        _mm_store_ps(wv, _mm_mul_ps(wgt, uy));
+        for (int i = 0; i < 4; ++i) {
+            su += wu[i];
+            sv += wv[i];
+            sw += w[i];
+        }
+        return {su / sw, sv / sw};
+    }
+#endif
     for (int is = ri.x; is <= ri.y; ++is)
         for (int js = rj.x; js <= rj.y; ++js) {
             const int k = is * l.ws + js;
