@@ -66,12 +66,29 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         valid_.create(largest, CV_8U);
     }
     shifts_.clear();
-    cv::Mat a, b;
-    for (const cv::Rect& r : patches) {
+    // The texture test first, for all patches: it says how many can still
+    // have a say. Once too few are left for min_agreeing, the border cannot
+    // have a say whatever the rest measure, and their phase correlations
+    // (four fifths of the check) are not done: on a picture the ring cannot
+    // follow (noise, a cut) half of them are saved, and the verdict is the
+    // same (no say; `usable` then counts the patches measured so far).
+    bool textured[8];
+    int open = 0;
+    for (int i = 0; i < 8; ++i) {
+        const cv::Rect& r = patches[i];
+        textured[i] = false;
         if (r.width < 8 || r.height < 8) continue;
         cv::Scalar mean, dev;
         cv::meanStdDev(curr_grey(r), mean, dev);
-        if (dev[0] < options_.min_stddev_grey) continue;
+        textured[i] = !(dev[0] < options_.min_stddev_grey);
+        open += textured[i];
+    }
+    cv::Mat a, b;
+    for (int i = 0; i < 8; ++i) {
+        if (!textured[i]) continue;
+        if (int(shifts_.size()) + open < options_.min_agreeing) break;
+        --open;  // this one is decided now
+        const cv::Rect& r = patches[i];
         cv::Mat valid = valid_(cv::Rect({0, 0}, r.size()));
         coverage_c1(size, valid, inv, r.tl());
         const int holes = r.area() - cv::countNonZero(valid);

@@ -26,7 +26,8 @@ namespace disstab {
 struct BorderVerdict {
     bool has_say = false;      ///< enough patches agreed on one residual motion
     int agreeing = 0;          ///< patches within the tolerance of that residual
-    int usable = 0;            ///< patches with texture and a peak
+    int usable = 0;            ///< patches with texture and a peak (of those measured:
+                               ///< the check stops when too few are left to have a say)
     RigidTransform residual;   ///< border motion after the estimate, analysis px
     double residual_px = 0.0;  ///< its size at the frame corners
 };
