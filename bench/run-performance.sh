@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The speed table of docs/performance.md (issues 7 and 14), in one command:
 #   - element frames per second for the default (method=kmeans, which is
-#     kmeans-flow=dis-fine), every method and every kmeans flow at
+#     kmeans-flow=dis-sparse), every method and every kmeans flow at
 #     640x480, 1280x720 and 1920x1080, one core (taskset -c 0, threads=1):
 #     raw I420 frames of a synthetic shaky scene with a moving object pushed
 #     from appsrc, disstab, fakesink sync=false;
@@ -15,7 +15,10 @@
 #   - the live check: a 1920x1080 30 fps videotestsrc is-live=true through
 #     the default element into a clock-synced fakesink with QoS, one core,
 #     600 frames, frames dropped counted (bench/bench_live.cpp), for the
-#     default pattern (smpte) and for snow (texture everywhere).
+#     default pattern (smpte) and for snow (texture everywhere), and the
+#     CPU time of the same live source into the same sink without the
+#     element (snow's random pixels cost videotestsrc far more than smpte's
+#     bars: that part of the core is the source's, not the element's).
 #
 #   bench/run-performance.sh [frames]        (BUILD=build-dir, default build;
 #                                             REPEAT=n best of n runs, default 2)
@@ -32,11 +35,12 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 sizes=(640x480 1280x720 1920x1080)
 # label|method|extra properties
-variants=("kmeans (default: kmeans-flow=dis-fine)|kmeans|"
+variants=("kmeans (default: kmeans-flow=dis-sparse)|kmeans|"
+          "kmeans kmeans-flow=dis-fine|kmeans|kmeans-flow=dis-fine"
           "kmeans kmeans-flow=farneback|kmeans|kmeans-flow=farneback"
           "kmeans kmeans-flow=dis|kmeans|kmeans-flow=dis"
           "block|block|" "phase|phase|" "harris|harris|" "anisotropy|anisotropy|")
-default="kmeans (default: kmeans-flow=dis-fine)"
+default="kmeans (default: kmeans-flow=dis-sparse)"
 
 # fps CPUS SIZE METHOD EXTRA -> "cpu_fps wall_fps", each the best of $repeat
 # runs (the least disturbed one on a shared machine)
@@ -57,7 +61,7 @@ wall() { echo "${1#* }"; }
 cell() { echo "$(cpu "$1") ($(wall "$1"))"; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "-" }'; }
 
-declare -A F L
+declare -A F L S
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 start=$(date -u +%H:%M)
 for size in "${sizes[@]}"; do
@@ -101,6 +105,11 @@ done
 live_frames=${LIVE_FRAMES:-600}
 for pattern in smpte snow; do
   L[$pattern]=$(taskset -c 0 "$build/bench/bench-live" --size 1920x1080 --fps 30 --frames "$live_frames" --pattern "$pattern")
+  # the source alone: user + system CPU seconds of the same pipeline without disstab
+  S[$pattern]=$( { TIMEFORMAT='%U %S'; time taskset -c 0 gst-launch-1.0 -q videotestsrc is-live=true \
+      num-buffers="$live_frames" pattern="$pattern" \
+      ! video/x-raw,format=I420,width=1920,height=1080,framerate=30/1 \
+      ! fakesink sync=true qos=true >/dev/null 2>&1; } 2>&1 | awk -v n="$live_frames" '{printf "%.2f", 1000 * ($1 + $2) / n}')
 done
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 
@@ -169,14 +178,16 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
   echo "source produced that never left the element (QoS drops) plus the sink's own drops. CPU ms per"
   echo "frame: the whole process's CPU time (source, element, sink) over the frames produced, against the"
   echo "33.3 ms a frame may take: the room left on the core, which other load on the machine does not"
-  echo "change (the drops it does)."
+  echo "change (the drops it does). Source alone: the same source into the same sink without the"
+  echo "element (\`gst-launch-1.0 videotestsrc is-live=true pattern=P ! ... ! fakesink sync=true\`, user +"
+  echo "system time): what of the core the test source itself takes."
   echo
-  echo "| pattern | frames | out of the element | dropped in the element | dropped by the sink | QoS messages | worst lateness ms | CPU ms per frame |"
-  echo "|---|---|---|---|---|---|---|---|"
+  echo "| pattern | frames | out of the element | dropped in the element | dropped by the sink | QoS messages | worst lateness ms | CPU ms per frame | of which the source alone |"
+  echo "|---|---|---|---|---|---|---|---|---|"
   for pattern in smpte snow; do
     l=${L[$pattern]}
     get() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<"$l"; }
-    echo "| $pattern | $(get frames) | $(get element_out) | $(get dropped_in_element) | $(get sink_dropped) | $(get qos_messages) | $(get worst_lateness_ms) | $(get cpu_ms_per_frame) |"
+    echo "| $pattern | $(get frames) | $(get element_out) | $(get dropped_in_element) | $(get sink_dropped) | $(get qos_messages) | $(get worst_lateness_ms) | $(get cpu_ms_per_frame) | ${S[$pattern]} |"
   done
   echo
   echo "### Core breakdown, method=kmeans (\`taskset -c 0 $build/bench/bench-kmeans 120\`)"
