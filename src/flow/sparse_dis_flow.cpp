@@ -157,18 +157,69 @@ __attribute__((always_inline)) inline float patch_cost(const LevelView& l, int x
     return sum4(sdd) - sum_d * sum_d / n;
 }
 
+using v8i = int __attribute__((vector_size(32)));
+using v8s = short __attribute__((vector_size(16)));
+
+__attribute__((always_inline)) inline v8i load8s(const short* p) {
+    v8s v;
+    std::memcpy(&v, p, sizeof v);
+    return __builtin_convertvector(v, v8i);
+}
+
 /// Gradient sums of every patch (the structure tensor of the Gauss-Newton
 /// step, and the sums patch mean normalisation subtracts): sliding sums in
 /// float in OpenCV's order (horizontal over each row, then vertical), so
 /// that their rounding is its rounding. `aux` holds h x ws x 5 floats.
-void patch_tensors(const short* gx, const short* gy, int w, int h, int ws, float* aux, float* txx,
-                   float* tyy, float* txy, float* tx, float* ty) {
+/// `gxt` and `gyt` are the gradients transposed (w rows of h): the
+/// horizontal sums of eight rows run side by side in one vector, each lane
+/// one row's sums with the scalar loop's operations (exact integer
+/// products, then the same float additions in the same order).
+DISSTAB_AVX2_CLONES
+void patch_tensors(const short* gx, const short* gy, const short* gxt, const short* gyt, int w,
+                   int h, int ws, float* aux, float* txx, float* tyy, float* txy, float* tx,
+                   float* ty) {
     float* axx = aux;
     float* ayy = aux + h * ws;
     float* axy = aux + 2 * h * ws;
     float* ax = aux + 3 * h * ws;
     float* ay = aux + 4 * h * ws;
-    for (int i = 0; i < h; ++i) {
+    int i = 0;
+    for (; i + 8 <= h; i += 8) {
+        const v8 z = splat(0.0f);
+        v8 sxx = z, syy = z, sxy = z, sx = z, sy = z;
+        auto store = [&](int js) {
+            for (int r = 0; r < 8; ++r) {
+                const int o = (i + r) * ws + js;
+                axx[o] = sxx[r];
+                ayy[o] = syy[r];
+                axy[o] = sxy[r];
+                ax[o] = sx[r];
+                ay[o] = sy[r];
+            }
+        };
+        for (int j = 0; j < kPatch; ++j) {
+            const v8i x = load8s(gxt + j * h + i), y = load8s(gyt + j * h + i);
+            sxx += __builtin_convertvector(x * x, v8);
+            syy += __builtin_convertvector(y * y, v8);
+            sxy += __builtin_convertvector(x * y, v8);
+            sx += __builtin_convertvector(x, v8);
+            sy += __builtin_convertvector(y, v8);
+        }
+        store(0);
+        int js = 1;
+        for (int j = kPatch; j < w; ++j) {
+            const v8i x = load8s(gxt + j * h + i), y = load8s(gyt + j * h + i);
+            const v8i xo = load8s(gxt + (j - kPatch) * h + i),
+                      yo = load8s(gyt + (j - kPatch) * h + i);
+            sxx += __builtin_convertvector(x * x - xo * xo, v8);
+            syy += __builtin_convertvector(y * y - yo * yo, v8);
+            sxy += __builtin_convertvector(x * y - xo * yo, v8);
+            sx += __builtin_convertvector(x - xo, v8);
+            sy += __builtin_convertvector(y - yo, v8);
+            if ((j - kPatch + 1) % kStride == 0 && js < ws) store(js++);
+        }
+    }
+    for (; i < h; ++i) {
         float sxx = 0, syy = 0, sxy = 0, sx = 0, sy = 0;
         const short* xr = gx + i * w;
         const short* yr = gy + i * w;
@@ -372,9 +423,12 @@ void SparseDisFlow::prepare_level(int level) {
     const std::size_t n = std::size_t(l.ws) * l.hs;
     for (auto* v : {&l.txx, &l.tyy, &l.txy, &l.tx, &l.ty, &l.ux, &l.uy}) v->resize(n);
     l.aux.resize(std::size_t(5) * l.h * l.ws);
-    sparse_dis_detail::patch_tensors(l.gx16.ptr<short>(), l.gy16.ptr<short>(), l.w, l.h, l.ws,
-                                     l.aux.data(), l.txx.data(), l.tyy.data(), l.txy.data(),
-                                     l.tx.data(), l.ty.data());
+    cv::transpose(l.gx16, l.gx16t);
+    cv::transpose(l.gy16, l.gy16t);
+    sparse_dis_detail::patch_tensors(l.gx16.ptr<short>(), l.gy16.ptr<short>(), l.gx16t.ptr<short>(),
+                                     l.gy16t.ptr<short>(), l.w, l.h, l.ws, l.aux.data(),
+                                     l.txx.data(), l.tyy.data(), l.txy.data(), l.tx.data(),
+                                     l.ty.data());
 }
 
 #if defined(__SSE2__)

@@ -67,6 +67,7 @@ private:
         int w = 0, h = 0, ws = 0, hs = 0;
         cv::Mat i0f, gx, gy;     ///< prev as float, its Sobel gradients (CV_32F)
         cv::Mat gx16, gy16;      ///< the gradients as cv::spatialGradient gives them
+        cv::Mat gx16t, gy16t;    ///< ... transposed (the tensor's sums of eight rows at once)
         std::vector<float> aux;  ///< the tensor's horizontal sums
         cv::Mat i1f;             ///< curr as float, with a replicated border
         std::vector<float> txx, tyy, txy, tx, ty;  ///< per patch: gradient sums
