@@ -10,13 +10,27 @@
 
 namespace disstab {
 
-// The patches keep their sizes from frame to frame: their windows too.
-const cv::Mat& BorderProbe::window(cv::Size size) {
-    for (const auto& [s, w] : windows_)
-        if (s == size) return w;
-    windows_.emplace_back(size, cv::Mat());
-    cv::createHanningWindow(windows_.back().second, size, CV_32F);
-    return windows_.back().second;
+// The patches keep their sizes from frame to frame: so do their padded
+// buffers and windows. cv::phaseCorrelate zero-pads its inputs and the
+// window to cv::getOptimalDFTSize with copyMakeBorder on every call;
+// handed inputs of that size already (the patch in the top-left corner,
+// zeros around it, the window padded the same way once) it pads nothing
+// and computes on the very same arrays, so its result is the same to the
+// bit.
+BorderProbe::PatchScratch& BorderProbe::scratch(cv::Size size) {
+    for (auto& p : scratch_)
+        if (p.size == size) return p;
+    scratch_.emplace_back();
+    PatchScratch& p = scratch_.back();
+    p.size = size;
+    const int m = cv::getOptimalDFTSize(size.height), n = cv::getOptimalDFTSize(size.width);
+    cv::Mat win;
+    cv::createHanningWindow(win, size, CV_32F);
+    cv::copyMakeBorder(win, p.window, 0, m - size.height, 0, n - size.width, cv::BORDER_CONSTANT,
+                       cv::Scalar::all(0));
+    p.a = cv::Mat::zeros(m, n, CV_32F);
+    p.b = cv::Mat::zeros(m, n, CV_32F);
+    return p;
 }
 
 BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
@@ -83,7 +97,6 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         textured[i] = !(dev[0] < options_.min_stddev_grey);
         open += textured[i];
     }
-    cv::Mat a, b;
     for (int i = 0; i < 8; ++i) {
         if (!textured[i]) continue;
         if (int(shifts_.size()) + open < options_.min_agreeing) break;
@@ -95,6 +108,8 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         if (holes * 2 > r.area()) continue;
         cv::Mat warped = warped_(cv::Rect({0, 0}, r.size()));
         warp_affine_c1(prev_grey, warped, inv, r.tl(), cv::BORDER_CONSTANT, cv::Scalar(0));
+        PatchScratch& p = scratch(r.size());
+        cv::Mat a = p.a(cv::Rect({0, 0}, r.size())), b = p.b(cv::Rect({0, 0}, r.size()));
         warped.convertTo(a, CV_32F);
         if (holes > 0) a.setTo(cv::mean(a, valid), valid == 0);
         curr_grey(r).convertTo(b, CV_32F);
@@ -103,10 +118,12 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         // faint texture's.
         a -= cv::mean(a)[0];
         b -= cv::mean(b)[0];
-        const cv::Mat& win = window(r.size());
         double response = 0.0;
-        // warped(p) ~ curr(p + s): the border moved by s more than the estimate says.
-        const cv::Point2d s = cv::phaseCorrelate(a, b, win, &response);
+        // warped(p) ~ curr(p + s): the border moved by s more than the
+        // estimate says. (phaseCorrelate windows p.a and p.b in place; the
+        // next use of this size writes the patch again, and the zeros
+        // around it stay zeros.)
+        const cv::Point2d s = cv::phaseCorrelate(p.a, p.b, p.window, &response);
         if (!(response >= options_.min_response) || !std::isfinite(s.x) || !std::isfinite(s.y))
             continue;
         if (std::fabs(s.x) > 0.4 * r.width || std::fabs(s.y) > 0.4 * r.height) continue;

@@ -41,11 +41,17 @@ public:
                         const RigidTransform& motion);
 
 private:
-    const cv::Mat& window(cv::Size size);
+    /// A patch size's inputs to cv::phaseCorrelate, at its DFT size.
+    struct PatchScratch {
+        cv::Size size;   ///< the patch's
+        cv::Mat window;  ///< its Hanning window, zero-padded
+        cv::Mat a, b;    ///< the two patches, top-left, zeros around
+    };
+    PatchScratch& scratch(cv::Size size);
 
     BorderProbeOptions options_;
-    std::vector<std::pair<cv::Size, cv::Mat>> windows_;  ///< Hanning windows by patch size
-    cv::Mat warped_, valid_;  ///< one patch of the warped previous frame, its coverage
+    std::vector<PatchScratch> scratch_;  ///< by patch size
+    cv::Mat warped_, valid_;             ///< one patch of the warped previous frame, its coverage
     Correspondences shifts_;
 };
 
