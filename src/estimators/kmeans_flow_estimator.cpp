@@ -7,6 +7,10 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "estimators/gap_statistic.hpp"
 #include "frame/noise_level.hpp"
 
@@ -46,18 +50,61 @@ namespace {
 float min_eigen_5x5(const cv::Mat& img, int x, int y) {
     std::int64_t sxx = 0, sxy = 0, syy = 0;
     const std::size_t step = img.step[0];
-    for (int v = y - 2; v <= y + 2; ++v) {
-        const uchar* r = img.ptr<uchar>(v) + x;
-        const uchar* up = r - step;
-        const uchar* dn = r + step;
-        for (int u = -2; u <= 2; ++u) {
-            const int dx =
-                (up[u + 1] - up[u - 1]) + 2 * (r[u + 1] - r[u - 1]) + (dn[u + 1] - dn[u - 1]);
-            const int dy =
-                (dn[u - 1] + 2 * dn[u] + dn[u + 1]) - (up[u - 1] + 2 * up[u] + up[u + 1]);
-            sxx += dx * dx;
-            sxy += dx * dy;
-            syy += dy * dy;
+#if defined(__SSE2__)
+    // The same integer sums in SSE2, exact whatever their order: each of
+    // the seven rows' horizontal differences and smoothings over the eight
+    // columns x-3..x+4 (16-bit lanes; only the first five are the block's),
+    // then per block row the 3x3 Sobel pair and their products summed
+    // pairwise into 32 bits (|dx|, |dy| <= 1020: 25 squares < 2^31).
+    if (x + 7 <= img.cols) {  // the loads reach x + 6
+        const __m128i zero = _mm_setzero_si128();
+        auto bytes = [&](const uchar* p) {
+            return _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)), zero);
+        };
+        __m128i hx[7], hs[7];
+        for (int k = 0; k < 7; ++k) {
+            const uchar* r = img.ptr<uchar>(y - 3 + k) + x;
+            const __m128i a = bytes(r - 3), c = bytes(r - 2), b = bytes(r - 1);
+            hx[k] = _mm_sub_epi16(b, a);  // col(u+1) - col(u-1)
+            hs[k] = _mm_add_epi16(_mm_add_epi16(a, b),
+                                  _mm_add_epi16(c, c));  // col(u-1) + 2 col(u) + col(u+1)
+        }
+        const __m128i five = _mm_set_epi16(0, 0, 0, -1, -1, -1, -1, -1);
+        __m128i axx = zero, axy = zero, ayy = zero;
+        for (int k = 1; k <= 5; ++k) {
+            const __m128i dx = _mm_and_si128(
+                _mm_add_epi16(_mm_add_epi16(hx[k - 1], hx[k + 1]), _mm_add_epi16(hx[k], hx[k])),
+                five);
+            const __m128i dy = _mm_and_si128(_mm_sub_epi16(hs[k + 1], hs[k - 1]), five);
+            axx = _mm_add_epi32(axx, _mm_madd_epi16(dx, dx));
+            axy = _mm_add_epi32(axy, _mm_madd_epi16(dx, dy));
+            ayy = _mm_add_epi32(ayy, _mm_madd_epi16(dy, dy));
+        }
+        alignas(16) std::int32_t lx[4], lxy[4], ly[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(lx), axx);
+        _mm_store_si128(reinterpret_cast<__m128i*>(lxy), axy);
+        _mm_store_si128(reinterpret_cast<__m128i*>(ly), ayy);
+        for (int i = 0; i < 4; ++i) {
+            sxx += lx[i];
+            sxy += lxy[i];
+            syy += ly[i];
+        }
+    } else
+#endif
+    {
+        for (int v = y - 2; v <= y + 2; ++v) {
+            const uchar* r = img.ptr<uchar>(v) + x;
+            const uchar* up = r - step;
+            const uchar* dn = r + step;
+            for (int u = -2; u <= 2; ++u) {
+                const int dx =
+                    (up[u + 1] - up[u - 1]) + 2 * (r[u + 1] - r[u - 1]) + (dn[u + 1] - dn[u - 1]);
+                const int dy =
+                    (dn[u - 1] + 2 * dn[u] + dn[u + 1]) - (up[u - 1] + 2 * up[u] + up[u + 1]);
+                sxx += dx * dx;
+                sxy += dx * dy;
+                syy += dy * dy;
+            }
         }
     }
     constexpr double scale = 1.0 / (4.0 * 5.0 * 255.0);
