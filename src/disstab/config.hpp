@@ -404,6 +404,20 @@ struct BorderProbeOptions {
     /// A residual this large (analysis px at the corners) means the estimate
     /// followed something other than the border: the border's motion wins.
     double override_px = 0.6;
+    /// The low-passed phase correlation (faint patches, blurred frames)
+    /// weighs its normalised spectrum by a Gaussian of peak_sigma cycles/px,
+    /// narrowed to blur_lowpass_px_cycles / (the frames' motion at the
+    /// corners, analysis px) against motion blur, never under
+    /// min_blur_sigma (as method=phase).
+    double peak_sigma = 0.15;
+    double blur_lowpass_px_cycles = 0.5;
+    double min_blur_sigma = 0.04;
+    /// The low-passed correlation also for patches fainter than this (grey
+    /// levels of standard deviation), whose whitened spectrum is mostly
+    /// noise; sharper patches of unblurred frames use cv::phaseCorrelate.
+    /// The plain background of large-object-plain: 0-2; the ring of the
+    /// shared real clips: mostly 6 and more.
+    double faint_stddev_grey = 4.0;
 };
 
 /// How far each estimate is trusted over time (src/trust/motion_trust.hpp).

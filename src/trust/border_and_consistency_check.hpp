@@ -23,13 +23,15 @@ public:
     void restart() override;
 
 private:
-    void ask_the_border(const cv::Mat& from, const cv::Mat& to, MotionEstimate& e, cv::Size full);
+    void ask_the_border(const cv::Mat& from, const cv::Mat& to, MotionEstimate& e, cv::Size full,
+                        bool consecutive);
 
     BorderProbeOptions border_options_;
     bool fit_rotation_ = true;
     BorderProbe border_;
     MotionTrust trust_;
     CorrectionEasing easing_;
+    double last_step_px_ = 0;  ///< the previous estimate's motion at the corners (analysis px)
 };
 
 }  // namespace disstab

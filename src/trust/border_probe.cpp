@@ -10,6 +10,24 @@
 
 namespace disstab {
 
+namespace {
+
+/// Sub-pixel offset of a peak from three samples: a parabola through their
+/// logs, exact for the Gaussian peak the low-pass below makes (as in
+/// method=phase, src/estimators/phase_correlation_estimator.cpp); a parabola
+/// on the values where a sample is not positive.
+double peak_offset(double left, double centre, double right) {
+    if (left > 0 && centre > 0 && right > 0) {
+        const double l = std::log(left), c = std::log(centre), r = std::log(right);
+        const double curvature = l - 2 * c + r;
+        if (curvature < 0) return std::clamp(0.5 * (l - r) / curvature, -0.5, 0.5);
+    }
+    const double curvature = left - 2 * centre + right;
+    return curvature < 0 ? std::clamp(0.5 * (left - right) / curvature, -0.5, 0.5) : 0.0;
+}
+
+}  // namespace
+
 // The patches keep their sizes from frame to frame: so do their padded
 // buffers and windows. cv::phaseCorrelate zero-pads its inputs and the
 // window to cv::getOptimalDFTSize with copyMakeBorder on every call;
@@ -33,8 +51,97 @@ BorderProbe::PatchScratch& BorderProbe::scratch(cv::Size size) {
     return p;
 }
 
+// Gaussian weights (sigma cycles/px) of a dft_size spectrum, DFT layout;
+// kept per size and sigma.
+const BorderProbe::Lowpass& BorderProbe::lowpass(cv::Size dft_size, double sigma) {
+    for (const Lowpass& l : lowpasses_)
+        if (l.size == dft_size && l.sigma == sigma) return l;
+    if (lowpasses_.size() >= 32) lowpasses_.clear();  // a few sizes x sigmas in practice
+    Lowpass l;
+    l.size = dft_size;
+    l.sigma = sigma;
+    l.weights.create(dft_size, CV_32F);
+    const int W = dft_size.width, H = dft_size.height;
+    for (int y = 0; y < H; ++y) {
+        const double fy = double(y <= H / 2 ? y : y - H) / H;
+        float* row = l.weights.ptr<float>(y);
+        for (int x = 0; x < W; ++x) {
+            const double fx = double(x <= W / 2 ? x : x - W) / W;
+            row[x] = float(std::exp(-(fx * fx + fy * fy) / (2 * sigma * sigma)));
+        }
+    }
+    lowpasses_.push_back(std::move(l));
+    return lowpasses_.back();
+}
+
+// Phase correlation of two zero-mean patches under a Hanning window, its
+// normalised cross-power spectrum low-passed by a Gaussian and the peak
+// located by a Gaussian fit (Kuglin & Hines 1975; the low-pass and the fit
+// as method=phase has them), for faint patches and blurred frames (check()).
+// There cv::phaseCorrelate falls short: its sub-pixel step, a weighted
+// centroid on the raw peak, is biased towards the integer peak by up to
+// 0.2 px, and the ring measures residuals near zero, where that bias pulls
+// it back to the estimate; on the plain, noisy background of the
+// large-object-plain profile, where the ring replaces the estimate on
+// nearly every frame, the whitened spectrum's noisy high frequencies cost
+// as much again (0.40 against 0.30 px RMS for the ring alone, 150 frames).
+cv::Point2d BorderProbe::correlate(const PatchScratch& p, double sigma, double& response) {
+    // p.a and p.b are the patches at their DFT size, zeros around them.
+    const cv::Size dft_size = p.a.size();
+    cv::multiply(p.a, p.window, padded_a_);
+    cv::multiply(p.b, p.window, padded_b_);
+    cv::dft(padded_a_, spectrum_a_, cv::DFT_COMPLEX_OUTPUT);
+    cv::dft(padded_b_, spectrum_b_, cv::DFT_COMPLEX_OUTPUT);
+    const Lowpass& lp = lowpass(dft_size, sigma);
+    cross_.create(dft_size, CV_32FC2);
+    raw_cross_.create(dft_size, CV_32FC2);
+    for (int y = 0; y < dft_size.height; ++y) {
+        const cv::Vec2f* fa = spectrum_a_.ptr<cv::Vec2f>(y);
+        const cv::Vec2f* fb = spectrum_b_.ptr<cv::Vec2f>(y);
+        const float* w = lp.weights.ptr<float>(y);
+        cv::Vec2f* c = cross_.ptr<cv::Vec2f>(y);
+        cv::Vec2f* raw = raw_cross_.ptr<cv::Vec2f>(y);
+        for (int x = 0; x < dft_size.width; ++x) {
+            // b * conj(a): peaks at the shift of b relative to a.
+            const float re = fb[x][0] * fa[x][0] + fb[x][1] * fa[x][1];
+            const float im = fb[x][1] * fa[x][0] - fb[x][0] * fa[x][1];
+            const float mag = std::sqrt(re * re + im * im);
+            const float inv = mag > 0 ? 1.0f / mag : 0.0f;
+            c[x] = {re * inv * w[x], im * inv * w[x]};
+            raw[x] = {re * inv, im * inv};
+        }
+    }
+    cv::idft(cross_, surface_, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+    // Whether the patch has a say is decided as cv::phaseCorrelate decides
+    // it, on the whitened surface: the sum of its 5x5 samples about its
+    // peak (1 for identical patches), for which min_response was
+    // calibrated. (931aa43 measured the low-passed peak against its ideal
+    // instead; that was not what made two of the shared clips' outputs
+    // shakier than the input: with this measure they were as shaky.)
+    cv::idft(raw_cross_, raw_surface_, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+    {
+        cv::Point raw_at;
+        cv::minMaxLoc(raw_surface_, nullptr, nullptr, nullptr, &raw_at);
+        const int RW = raw_surface_.cols, RH = raw_surface_.rows;
+        double sum = 0;
+        for (int dy = -2; dy <= 2; ++dy)
+            for (int dx = -2; dx <= 2; ++dx)
+                sum += raw_surface_.at<float>((raw_at.y + dy + RH) % RH, (raw_at.x + dx + RW) % RW);
+        response = std::clamp(sum, 0.0, 1.0);
+    }
+    cv::Point at;
+    double peak = 0;
+    cv::minMaxLoc(surface_, nullptr, &peak, nullptr, &at);
+    const int W = surface_.cols, H = surface_.rows;
+    auto value = [&](int x, int y) { return double(surface_.at<float>((y + H) % H, (x + W) % W)); };
+    const double dx = peak_offset(value(at.x - 1, at.y), peak, value(at.x + 1, at.y));
+    const double dy = peak_offset(value(at.x, at.y - 1), peak, value(at.x, at.y + 1));
+    const int ix = at.x > W / 2 ? at.x - W : at.x, iy = at.y > H / 2 ? at.y - H : at.y;
+    return {ix + dx, iy + dy};
+}
+
 BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
-                                 const RigidTransform& motion) {
+                                 const RigidTransform& motion, double blur_motion_px) {
     BorderVerdict v;
     if (!options_.enabled) return v;
     // The analysis frames: 8-bit luma, one size (src/stabilizer.cpp).
@@ -79,6 +186,19 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         warped_.create(largest, CV_8U);
         valid_.create(largest, CV_8U);
     }
+    // Motion blur: frames that moved blur_motion_px are smeared over up to
+    // a shutter's share of it, each its own way (the shake turns between
+    // them); above ~1 / (blur length) cycles/px the phases say where the
+    // smears went, not the scene. On 10 fps extreme shake (8-18 analysis px
+    // between frames, a half-frame shutter) the ring at the fixed low-pass
+    // saw 0.6-1.4 px of such residual and replaced the estimate on 15 of
+    // 150 frames; low-passed at blur_lowpass_px_cycles / motion, on none.
+    // The quantisation keeps the weights cached.
+    double sigma = options_.peak_sigma;
+    if (options_.blur_lowpass_px_cycles > 0 && blur_motion_px > 0)
+        sigma = std::min(sigma, options_.blur_lowpass_px_cycles / blur_motion_px);
+    sigma = std::max(options_.min_blur_sigma, 0.005 * std::round(sigma / 0.005));
+    const bool blurred = sigma < options_.peak_sigma;
     shifts_.clear();
     // The texture test first, for all patches: it says how many can still
     // have a say. Once too few are left for min_agreeing, the border cannot
@@ -87,6 +207,7 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
     // follow (noise, a cut) half of them are saved, and the verdict is the
     // same (no say; `usable` then counts the patches measured so far).
     bool textured[8];
+    double stddev[8];
     int open = 0;
     for (int i = 0; i < 8; ++i) {
         const cv::Rect& r = patches[i];
@@ -94,6 +215,7 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         if (r.width < 8 || r.height < 8) continue;
         cv::Scalar mean, dev;
         cv::meanStdDev(curr_grey(r), mean, dev);
+        stddev[i] = dev[0];
         textured[i] = !(dev[0] < options_.min_stddev_grey);
         open += textured[i];
     }
@@ -123,7 +245,17 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         // estimate says. (phaseCorrelate windows p.a and p.b in place; the
         // next use of this size writes the patch again, and the zeros
         // around it stay zeros.)
-        const cv::Point2d s = cv::phaseCorrelate(p.a, p.b, p.window, &response);
+        // The low-passed correlation where the whitened spectrum is mostly
+        // noise (a faint patch) or blur (a large motion); elsewhere
+        // cv::phaseCorrelate, whose whitened spectrum weighs a real scene's
+        // fine texture as much as its smooth shading: with the low-pass on
+        // every patch the ring's residuals on the shared real clips moved by
+        // tenths of a pixel on frames with neither, and 19 of their 50
+        // clip-method outputs got shakier, two of them shakier than the
+        // input (docs/results.md, "Issue 12 at 931aa43").
+        const bool low_pass = blurred || stddev[i] < options_.faint_stddev_grey;
+        const cv::Point2d s = low_pass ? correlate(p, sigma, response)
+                                       : cv::phaseCorrelate(p.a, p.b, p.window, &response);
         if (!(response >= options_.min_response) || !std::isfinite(s.x) || !std::isfinite(s.y))
             continue;
         if (std::fabs(s.x) > 0.4 * r.width || std::fabs(s.y) > 0.4 * r.height) continue;

@@ -36,9 +36,11 @@ class BorderProbe {
 public:
     explicit BorderProbe(const BorderProbeOptions& options = {}) : options_(options) {}
 
-    /// `motion` takes prev to curr (analysis pixels, about frame_centre).
+    /// `motion` takes prev to curr (analysis pixels, about frame_centre);
+    /// `blur_motion_px`: how far the frames moved (at the corners, analysis
+    /// px), for the low-pass against their motion blur (0: none).
     BorderVerdict check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
-                        const RigidTransform& motion);
+                        const RigidTransform& motion, double blur_motion_px = 0.0);
 
 private:
     /// A patch size's inputs to cv::phaseCorrelate, at its DFT size.
@@ -48,10 +50,23 @@ private:
         cv::Mat a, b;    ///< the two patches, top-left, zeros around
     };
     PatchScratch& scratch(cv::Size size);
+    struct Lowpass {
+        cv::Size size;
+        double sigma = 0;
+        cv::Mat weights;  ///< CV_32F
+    };
+    const Lowpass& lowpass(cv::Size dft_size, double sigma);
+    /// Shift of p.b relative to p.a (b(x) ~ a(x - s)) by the low-passed
+    /// correlation, and the response of the whitened surface's peak
+    /// (cv::phaseCorrelate's), 0..1.
+    cv::Point2d correlate(const PatchScratch& p, double sigma, double& response);
 
     BorderProbeOptions options_;
     std::vector<PatchScratch> scratch_;  ///< by patch size
-    cv::Mat warped_, valid_;             ///< one patch of the warped previous frame, its coverage
+    std::vector<Lowpass> lowpasses_;     ///< by DFT size and sigma
+    cv::Mat padded_a_, padded_b_, spectrum_a_, spectrum_b_, cross_, surface_, raw_cross_,
+        raw_surface_;         // correlate()'s scratch
+    cv::Mat warped_, valid_;  ///< one patch of the warped previous frame, its coverage
     Correspondences shifts_;
 };
 
