@@ -244,6 +244,14 @@ struct PhaseCorrelationOptions {
     /// makes the peak a ~1 px Gaussian, which a 3-point fit locates to
     /// ~0.01 px, and quiets the noisy high frequencies. <= 0: none.
     double peak_sigma = 0.15;
+    /// After a motion of m analysis px (at the frame corners) the second
+    /// pass low-passes at blur_lowpass_px_cycles / (m - blur_onset_px)
+    /// cycles/px when that is under peak_sigma (never under
+    /// min_blur_sigma): its motion blur scrambles the phase of the finer
+    /// detail. <= 0: peak_sigma always.
+    double blur_lowpass_px_cycles = 0.3;
+    double blur_onset_px = 3.0;
+    double min_blur_sigma = 0.04;
     double min_response = 0.15;      ///< a weaker global peak (0..1) is no estimate
     double min_tile_response = 0.3;  ///< weaker tile peaks are dropped
     int min_tiles = 4;  ///< fewer agreeing tiles: translation only, from the global peak

@@ -177,6 +177,41 @@ PhaseCorrelationEstimator::Peak PhaseCorrelationEstimator::correlate(const cv::M
     return p;
 }
 
+// Motion blur: a camera moving m px between frames smears each frame over
+// up to shutter x m px, and the two frames' smears differ (the shake turns
+// between them). Above ~1 / (blur length) cycles/px their phases say where
+// each smear went, not where the scene went; the whitened spectrum weighs
+// those frequencies as much as any, so on 10 fps extreme shake (a half-frame
+// shutter, 8-18 analysis px between frames) phase's shifts were up to 2 px
+// from what the MSE-based methods and the clean-frame registration agree on
+// (0.88 px RMS, 34 of 149 frames beyond 1 px, full-resolution px). The
+// second pass, whose shifts are measured, low-passes the spectrum at
+// blur_lowpass_px_cycles / (|m| - blur_onset_px) when that is under
+// peak_sigma: a wider peak, located as precisely by the Gaussian fit, from
+// the frequencies the blur leaves alone (0.28 px RMS from kmeans there, 2
+// pairs beyond 1 px). Motions under 5 analysis px at the defaults are
+// fitted as before: a wider peak merges a moving object's with the
+// background's in a small tile (the shaky sequence of the estimator tests,
+// 240x180 analysis, two objects: 0.051 -> 0.37 px RMS without the onset).
+const PhaseCorrelationEstimator::Window& PhaseCorrelationEstimator::second_pass_window(
+    const RigidTransform& motion, double corner_px) {
+    const double motion_px =
+        std::hypot(motion.dx_px, motion.dy_px) + std::abs(motion.angle_rad) * corner_px;
+    double sigma = options_.peak_sigma;
+    const double k = options_.blur_lowpass_px_cycles, onset = options_.blur_onset_px;
+    if (k > 0 && motion_px > onset) sigma = std::min(sigma, k / (motion_px - onset));
+    if (!(sigma < options_.peak_sigma)) return tile_window_;
+    // Quantised to 0.005 cycles/px, the window is rebuilt only when the
+    // motion changes that much, and the result does not hang on the
+    // motion's last digit.
+    sigma = std::max(options_.min_blur_sigma, 0.005 * std::round(sigma / 0.005));
+    if (blur_window_.size != tile_window_.size || blur_sigma_ != sigma) {
+        make_window(tile_window_.size, sigma, blur_window_);
+        blur_sigma_ = sigma;
+    }
+    return blur_window_;
+}
+
 bool PhaseCorrelationEstimator::is_cached(const cv::Mat& grey) const {
     // Exact comparison, not a pointer or a checksum: the Stabilizer reuses
     // its buffers, and a caller may pass unrelated frames. Comparing 8-bit
@@ -208,7 +243,7 @@ MotionEstimate PhaseCorrelationEstimator::estimate(const cv::Mat& prev_grey,
 
 PhaseCorrelationEstimator::TileFit PhaseCorrelationEstimator::fit_tiles(
     const std::vector<cv::Mat>& curr_tiles, const std::vector<double>& curr_stddev,
-    const cv::Point2d& centre) {
+    const cv::Point2d& centre, const Window& window) {
     TileFit fit;
     const double min_std = options_.min_stddev_grey;
     correspondences_.clear();
@@ -218,7 +253,7 @@ PhaseCorrelationEstimator::TileFit PhaseCorrelationEstimator::fit_tiles(
     parallel_for(cv::Range(0, int(tiles_.size())), [&](const cv::Range& range) {
         for (int i = range.start; i < range.end; ++i)
             if (prev_.tile_stddev[i] >= min_std && curr_stddev[i] >= min_std)
-                peaks_[i] = correlate(prev_.tiles[i], curr_tiles[i], tile_window_);
+                peaks_[i] = correlate(prev_.tiles[i], curr_tiles[i], window);
     });
     for (std::size_t i = 0; i < tiles_.size(); ++i) {
         if (!(prev_.tile_stddev[i] >= min_std) || !(curr_stddev[i] >= min_std)) continue;
@@ -290,7 +325,7 @@ MotionEstimate PhaseCorrelationEstimator::measure(const cv::Mat& prev_grey,
 
     TileFit fit;
     if (!tiles_.empty()) {
-        fit = fit_tiles(curr_.tiles, curr_.tile_stddev, centre);
+        fit = fit_tiles(curr_.tiles, curr_.tile_stddev, centre, tile_window_);
         // Rotation smears the tile peaks (the fitted translation is off by
         // up to 0.07 px at 1.5 deg), and a large shift leaves the tiles
         // little overlap (0.1-0.2 px off at 20 px). Undo the fitted motion
@@ -314,7 +349,8 @@ MotionEstimate PhaseCorrelationEstimator::measure(const cv::Mat& prev_grey,
                            cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
             compensated_.convertTo(float_, CV_32F);
             analyse_tiles(compensated_, float_, compensated_tiles_, compensated_stddev_);
-            TileFit second = fit_tiles(compensated_tiles_, compensated_stddev_, centre);
+            TileFit second = fit_tiles(compensated_tiles_, compensated_stddev_, centre,
+                                       second_pass_window(fit.motion, corner_px));
             if (second.ok) {
                 second.motion = compose(m, second.motion);
                 fit = second;

@@ -18,7 +18,9 @@
 //   transformed once, not twice.
 // - Two passes: the tiles are fitted again on the current frame with the
 //   first pass's motion undone, because rotation smears the tile peaks and
-//   large shifts cut their overlap.
+//   large shifts cut their overlap; after a large motion the second pass
+//   low-passes the spectrum further, below the frequencies its motion blur
+//   scrambles.
 // - With tiles, the whole-frame correlation is computed only when it is
 //   needed (the fallback): it would cost as much as all the tiles for no
 //   accuracy, and a large object near the centre, where the window weighs
@@ -82,7 +84,11 @@ private:
     /// Tile correlations of prev_ with these spectra of the current frame,
     /// and the rigid fit to them.
     TileFit fit_tiles(const std::vector<cv::Mat>& curr_tiles,
-                      const std::vector<double>& curr_stddev, const cv::Point2d& centre);
+                      const std::vector<double>& curr_stddev, const cv::Point2d& centre,
+                      const Window& window);
+    /// The tile window of the second pass: tile_window_, or one whose
+    /// low-pass is narrowed for the motion blur of a large motion.
+    const Window& second_pass_window(const RigidTransform& motion, double corner_px);
     void layout(cv::Size size);
     static void make_window(cv::Size size, double sigma, Window& w);
     void analyse(const cv::Mat& grey, FrameSpectra& out);
@@ -100,6 +106,8 @@ private:
     PhaseCorrelationOptions options_;
     cv::Size layout_size_;
     Window global_window_, tile_window_;
+    Window blur_window_;      ///< second_pass_window's, for blur_sigma_
+    double blur_sigma_ = -1;  ///< cycles/px
     std::vector<cv::Rect> tiles_;
     FrameSpectra prev_, curr_;
     bool prev_valid_ = false;  ///< prev_ holds the spectra of cached_grey_

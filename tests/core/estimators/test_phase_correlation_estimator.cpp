@@ -3,13 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include <opencv2/imgproc.hpp>
 
+#include "../hard_scene_frames.hpp"
 #include "disstab/stabilizer.hpp"
 #include "estimator_cases.hpp"
 #include "estimators/phase_correlation_estimator.hpp"
 #include "synthetic/synthetic_scene.hpp"
+#include "trust/motion_trust.hpp"
 
 using namespace disstab;
 using namespace disstab::test;
@@ -114,4 +117,64 @@ TEST(PhaseCorrelation, DoesNotModifyItsInputs) {
     est.estimate(a, b);
     EXPECT_EQ(cv::norm(a, a0, cv::NORM_INF), 0.0);
     EXPECT_EQ(cv::norm(b, b0, cv::NORM_INF), 0.0);
+}
+
+namespace {
+
+// Phase alone on issue 12's extreme shake (13 px/frame at 480 wide: 8-18
+// analysis px between frames, a half-frame shutter), against the truth of
+// what a registration of blurred frames can find: each frame is the mean of
+// the poses over its exposure (tests/core/hard_scene_frames.hpp), and at
+// the low frequencies a blur kernel's phase is its centroid's shift, so the
+// frames are registered at their exposures' mean poses, three quarters of
+// the way from the previous pose to their own. Full-resolution px RMS.
+double blurred_shake_rms_px(const PhaseCorrelationOptions& options) {
+    test::HardScene scene = test::extreme_shake_with_blur();
+    scene.frames = 30;
+    std::vector<RigidTransform> poses;
+    const std::vector<cv::Mat> frames = test::render_hard_scene(scene, cv::Size(640, 480), poses);
+    const auto exposure_mean = [&](int i) {
+        if (i == 0) return poses[0];
+        const double f = 1.0 - 0.5 * scene.shutter;
+        return RigidTransform{
+            poses[i - 1].dx_px + f * (poses[i].dx_px - poses[i - 1].dx_px),
+            poses[i - 1].dy_px + f * (poses[i].dy_px - poses[i - 1].dy_px),
+            poses[i - 1].angle_rad + f * (poses[i].angle_rad - poses[i - 1].angle_rad)};
+    };
+    PhaseCorrelationEstimator est(options);
+    cv::Mat prev, curr;
+    double err2 = 0;
+    int pairs = 0;
+    for (int i = 0; i < int(frames.size()); ++i) {
+        cv::resize(frames[i], curr, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+        // From the second blurred frame on: frame 0 has no blur.
+        if (i > 1) {
+            const MotionEstimate e = est.estimate(prev, curr);
+            const RigidTransform truth =
+                synth::motion_between(exposure_mean(i - 1), exposure_mean(i));
+            const RigidTransform got{2 * e.motion.dx_px, 2 * e.motion.dy_px, e.motion.angle_rad};
+            err2 += std::pow(corner_distance_px(got, truth, cv::Size(640, 480)), 2);
+            ++pairs;
+        }
+        cv::swap(prev, curr);
+    }
+    return std::sqrt(err2 / std::max(1, pairs));
+}
+
+}  // namespace
+
+// Motion blur (issue 12): after a large motion the second pass low-passes
+// the spectrum below the frequencies the two frames' different smears
+// scramble. Without it (blur_lowpass_px_cycles 0) phase is 1.93 px RMS (at
+// the corners, 28 pairs) from the truth of blurred frames, with it 0.86.
+TEST(PhaseCorrelation, MotionBlurLowPassFollowsTheExposures) {
+    PhaseCorrelationOptions none;
+    none.blur_lowpass_px_cycles = 0.0;
+    const double with = blurred_shake_rms_px({}), without = blurred_shake_rms_px(none);
+    std::printf(
+        "extreme shake, blurred: %.3f px RMS at the corners (%.3f without the blur "
+        "low-pass)\n",
+        with, without);
+    EXPECT_LT(with, 1.0);
+    EXPECT_LT(with, 0.6 * without);
 }
