@@ -32,3 +32,8 @@ benchmark('method-accuracy', method_accuracy, args : ['60'], timeout : 1200)
 # (bench/run-performance.sh).
 bench_live = executable('bench-live', 'bench_live.cpp',
   dependencies : [gst_dep], implicit_include_directories : false)
+# How much of real footage's frame-to-frame motion a rigid fit, a similarity
+# and an affine leave unexplained against a homography (issue 12's motion
+# models; docs/methods.md).
+motion_models = executable('motion-models', 'motion_models.cpp',
+  dependencies : [opencv_dep], implicit_include_directories : false)
