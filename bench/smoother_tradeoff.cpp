@@ -270,6 +270,10 @@ bool planner_option(PlannerOptions& o, const std::string& key, double v) {
         o.causal_trend_share = v;
     else if (key == "fast_move_factor")
         o.fast_move_factor = v;
+    else if (key == "fast_move_jump_frames")
+        o.fast_move_jump_frames = int(v);
+    else if (key == "fast_move_ramp_share")
+        o.fast_move_ramp_share = v;
     else if (key == "fast_move_budget_share")
         o.fast_move_budget_share = v;
     else if (key == "fast_move_follow_scale")

@@ -372,6 +372,13 @@ struct PlannerOptions {
     /// hard as elsewhere.
     double fast_move_factor = 6.0;
     double fast_move_budget_share = 0.5;
+    /// A frame next to a fast move whose motion passes the same test at
+    /// this share of fast_move_factor is part of the move (its ramp).
+    double fast_move_ramp_share = 0.5;
+    /// A fast move of at most this many frame-to-frame motions is a jump (a
+    /// jolt, a cut, a wrong estimate): the window plan keeps its correction
+    /// across it rather than planning a path through it (window_plan.cpp).
+    int fast_move_jump_frames = 2;
     double causal_offset_fade_frames = 30.0;
     double fast_move_follow_scale = 30.0;
     /// transform-input-mode=resmooth: the frames of the recording each plan looks ahead.

@@ -17,4 +17,11 @@ bool is_fast_move(double motion_px, double typical_motion_px, double margin_px,
            motion_px > options.fast_move_budget_share * margin_px;
 }
 
+bool is_fast_move_ramp(double motion_px, double typical_motion_px, double margin_px,
+                       const PlannerOptions& options) {
+    PlannerOptions ramp = options;
+    ramp.fast_move_factor *= options.fast_move_ramp_share;
+    return is_fast_move(motion_px, typical_motion_px, margin_px, ramp);
+}
+
 }  // namespace disstab

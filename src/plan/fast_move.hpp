@@ -26,4 +26,19 @@ double corner_motion_px(const RigidTransform& from, const RigidTransform& to,
 bool is_fast_move(double motion_px, double typical_motion_px, double margin_px,
                   const PlannerOptions& options);
 
+/// Whether a motion next to a fast move belongs to it: its ramp, the frames
+/// where the move speeds up or slows down. The same test at
+/// fast_move_ramp_share of the factor. A whip pan's first frame can miss
+/// the full factor by a fraction of a pixel (bench/smoother-tradeoff's
+/// whip-pan, seed 7: 19.98 px against 6 x 3.44), and the window plan then
+/// rounded the move's start. Pinned with it, the whip-pan's true jitter
+/// over seeds 1-8 falls from 1.75 to 1.43 px at 15 frames of look-ahead,
+/// 1.42 to 0.99 at 30 and 1.29 to 0.86 two-pass, and no other profile
+/// changes (docs/smoothing.md). Only motions next to a fast move are
+/// tested, so a lone jolt is still smoothed. The causal gimbal does not use
+/// it: a ramp before the move is out before the move is seen, and holding
+/// the correction from before it cost real footage more than it gave.
+bool is_fast_move_ramp(double motion_px, double typical_motion_px, double margin_px,
+                       const PlannerOptions& options);
+
 }  // namespace disstab

@@ -18,22 +18,14 @@ PathWeights path_weights(const PlannerOptions& o) {
 
 namespace {
 
-// The follow term's factor per frame: fast_move_follow_scale on both frames
-// of each fast move (src/plan/fast_move.hpp), 1 elsewhere; empty if there is
-// none. Pulled hard to the raw path there, the plan turns into and out of
-// the move as sharply as the camera did, and spends the frames around it
-// easing its offset from the raw path in and out. bench/smoother-tradeoff's
-// whip-pan, true jitter against the input's 2.88 px: 2.22 -> 1.19 at 15
-// frames of look-ahead, 3.42 -> 1.18 at 30, 3.33 -> 0.92 two-pass (mean of
-// seeds 1-8: 2.67 -> 1.75, 3.70 -> 1.42, 3.64 -> 1.29); no other profile
-// changes on any of those seeds (docs/smoothing.md). The typical motion is
-// the window's median: in a steady pan every frame moves alike, and none is
-// a fast move.
-std::vector<double> fast_move_follow_scale(const std::vector<RigidTransform>& raw,
-                                           const PlannerOptions& options,
-                                           const CropBudget& budget) {
+// The fast moves of the window (src/plan/fast_move.hpp), per motion k (from
+// frame k-1 to k), with their ramps; empty if there is none. The typical
+// motion is the window's median: in a steady pan every frame moves alike,
+// and none is a fast move.
+std::vector<char> fast_move_motions(const std::vector<RigidTransform>& raw,
+                                    const PlannerOptions& options, const CropBudget& budget) {
     const std::size_t n = raw.size();
-    if (!(options.fast_move_follow_scale > 0) || !budget.limited || n < 3) return {};
+    if (!(options.fast_move_factor > 0) || !budget.limited || n < 3) return {};
     const double half_diagonal = std::hypot(budget.lever_x_px, budget.lever_y_px);
     std::vector<double> motion(n, 0.0);
     for (std::size_t k = 1; k < n; ++k)
@@ -42,23 +34,100 @@ std::vector<double> fast_move_follow_scale(const std::vector<RigidTransform>& ra
     const auto mid = sorted.begin() + std::ptrdiff_t(sorted.size() / 2);
     std::nth_element(sorted.begin(), mid, sorted.end());
     const double margin = std::min(budget.margin_x_px, budget.margin_y_px);
-    std::vector<double> scale;
+    std::vector<char> in_move(n, 0);
+    bool any = false;
     for (std::size_t k = 1; k < n; ++k)
-        if (is_fast_move(motion[k], *mid, margin, options)) {
-            if (scale.empty()) scale.assign(n, 1.0);
-            scale[k - 1] = scale[k] = options.fast_move_follow_scale;
+        any |= bool(in_move[k] = is_fast_move(motion[k], *mid, margin, options));
+    if (!any) return {};
+    // The move's ramps: the motions next to it, outwards, while they pass
+    // the ramp test.
+    auto ramp = [&](std::size_t k) { return is_fast_move_ramp(motion[k], *mid, margin, options); };
+    for (std::size_t k = 2; k < n; ++k)
+        if (!in_move[k] && in_move[k - 1] && ramp(k)) in_move[k] = 1;
+    for (std::size_t k = n - 1; k-- > 1;)
+        if (!in_move[k] && in_move[k + 1] && ramp(k)) in_move[k] = 1;
+    return in_move;
+}
+
+// A fast move of at most fast_move_jump_frames motions is a jump: a jolt
+// over a frame or two, a cut, or a wrong estimate that passed the
+// confidence test (drone_chase_indoor, frame 9: -21 px and 2.4 degrees
+// at confidence 0.15 between two nearly equal frames). No smooth path
+// crosses it inside the budget: pulled towards both sides, the plan swung
+// the correction from one edge of the budget to the other over the ten
+// frames before it and jumped back (output acceleration 8.2 px/frame^2
+// over the first 30 frames against the input's 0.84). The plan therefore
+// sees the path with the jump taken out, and the correction it plans is
+// applied across it unchanged, as the causal gimbal holds its correction
+// through a fast move. Marks those motions, and clears them from in_move.
+std::vector<char> take_jumps(std::vector<char>& in_move, const PlannerOptions& options) {
+    std::vector<char> jump(in_move.size(), 0);
+    for (std::size_t k = 1; k < in_move.size();) {
+        if (!in_move[k]) {
+            ++k;
+            continue;
         }
+        std::size_t end = k;
+        while (end < in_move.size() && in_move[end]) ++end;
+        // A run at either end of the window may go on beyond it: not a
+        // jump until the window shows where it ends.
+        const bool bounded = k > 1 && end < in_move.size();
+        if (bounded && end - k <= std::size_t(std::max(0, options.fast_move_jump_frames)))
+            for (std::size_t j = k; j < end; ++j) jump[j] = 1, in_move[j] = 0;
+        k = end;
+    }
+    return jump;
+}
+
+// The follow term's factor per frame: fast_move_follow_scale on both frames
+// of each fast move's motion, 1 elsewhere; empty if there is none. Pulled
+// hard to the raw path there, the plan turns into and out of the move as
+// sharply as the camera did, and spends the frames around it easing its
+// offset from the raw path in and out. bench/smoother-tradeoff's whip-pan,
+// true jitter against the input's 2.88 px: 2.22 -> 1.19 at 15 frames of
+// look-ahead, 3.42 -> 1.18 at 30, 3.33 -> 0.92 two-pass (mean of seeds
+// 1-8: 2.67 -> 1.75, 3.70 -> 1.42, 3.64 -> 1.29); no other profile changes
+// on any of those seeds (docs/smoothing.md).
+std::vector<double> fast_move_follow_scale(const std::vector<char>& in_move,
+                                           const PlannerOptions& options) {
+    if (!(options.fast_move_follow_scale > 0) ||
+        std::find(in_move.begin(), in_move.end(), 1) == in_move.end())
+        return {};
+    std::vector<double> scale(in_move.size(), 1.0);
+    for (std::size_t k = 1; k < in_move.size(); ++k)
+        if (in_move[k]) scale[k - 1] = scale[k] = options.fast_move_follow_scale;
     return scale;
 }
 
 }  // namespace
 
-std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
+std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& camera,
                                         const PlannerOptions& options, const CropBudget& budget,
                                         std::array<PathSolution, 3>* warm) {
-    const std::size_t n = raw.size();
+    const std::size_t n = camera.size();
     std::vector<RigidTransform> out(n);
     if (n == 0) return out;
+    // The raw path the plan sees: the camera's with its jumps taken out
+    // (take_jumps()); each frame's correction is then carried over to the
+    // camera's own path.
+    std::vector<char> in_move = fast_move_motions(camera, options, budget);
+    const std::vector<char> jump = take_jumps(in_move, options);
+    std::vector<RigidTransform> planned_raw;
+    if (std::find(jump.begin(), jump.end(), 1) != jump.end()) {
+        planned_raw.resize(n);
+        RigidTransform removed{};
+        planned_raw[0] = camera[0];
+        for (std::size_t k = 1; k < n; ++k) {
+            if (jump[k]) {
+                removed.dx_px += camera[k].dx_px - camera[k - 1].dx_px;
+                removed.dy_px += camera[k].dy_px - camera[k - 1].dy_px;
+                removed.angle_rad += camera[k].angle_rad - camera[k - 1].angle_rad;
+            }
+            planned_raw[k] = {camera[k].dx_px - removed.dx_px, camera[k].dy_px - removed.dy_px,
+                              camera[k].angle_rad - removed.angle_rad};
+        }
+    }
+    const std::vector<RigidTransform>& raw = planned_raw.empty() ? camera : planned_raw;
     PathProblem pb;
     pb.weights = path_weights(options);
     pb.ref.resize(n);
@@ -99,7 +168,7 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
     // two-pass 3.36 -> 2.10; no change where the budget does not bind).
     const double slack = std::max(1.0, options.plan_budget_slack);
 
-    pb.weights.follow_scale = fast_move_follow_scale(raw, options, budget);
+    pb.weights.follow_scale = fast_move_follow_scale(in_move, options);
 
     // The angle: within its share of the budget around the raw angle.
     const double max_angle =
@@ -136,7 +205,8 @@ std::vector<RigidTransform> plan_window(const std::vector<RigidTransform>& raw,
     }
     for (std::size_t k = 0; k < n; ++k) {
         out[k].angle_rad = angle[k];
-        out[k] = within_budget(out[k], raw[k], budget);
+        if (!planned_raw.empty()) out[k] = compose(compose(out[k], inverse(raw[k])), camera[k]);
+        out[k] = within_budget(out[k], camera[k], budget);
     }
     return out;
 }

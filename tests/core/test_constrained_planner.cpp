@@ -2,12 +2,15 @@
 // clamp of the other smoothers, on known true camera paths.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
 #include "disstab/factory.hpp"
 #include "path_metrics.hpp"
 #include "plan/constrained_planner.hpp"
+#include "plan/crop_budget.hpp"
+#include "plan/fast_move.hpp"
 #include "plan/window_plan.hpp"
 #include "synthetic/synthetic_scene.hpp"
 
@@ -406,6 +409,89 @@ TEST(WindowPlan, FollowsAFastMoveAndNothingElse) {
                 EXPECT_EQ(a[i].angle_rad, b[i].angle_rad) << lookahead << " frame " << i;
             }
         }
+    }
+}
+
+// A whip pan's first and last frames, where it speeds up and slows down,
+// can miss the fast-move factor by a fraction of a pixel: the plan then
+// rounds the move's start or end by a frame and leaves the view off the
+// intended one around it. Its ramps (the motions next to a fast move that
+// pass the test at fast_move_ramp_share of the factor) are pinned as well:
+// over whip paths of eight seeds the true jitter falls at every
+// look-ahead, and the same shake without a whip, or strong shake, plans
+// bit for bit as without the ramp rule.
+TEST(WindowPlan, PinsTheRampsOfAFastMove) {
+    const FastMoveProfiles profiles = fast_move_profiles();
+    const int n = 240;
+    const double share = PlannerOptions{}.fast_move_ramp_share;
+    ASSERT_LT(share, 1.0);
+    for (const int lookahead : {15, 30, -1}) {
+        // ramp share 1: the ramp test is the fast-move test itself
+        auto plan = [&](const std::vector<RigidTransform>& raw, double ramp_share) {
+            StabilizerConfig c = planner_config(std::max(lookahead, 0), 0.08);
+            c.planner.fast_move_ramp_share = ramp_share > 0 ? ramp_share : 1.0;
+            if (lookahead < 0) return plan_recorded_path(raw, c.planner, 0.08, kSize);
+            auto s = make_smoother(c);
+            return run(*s, raw);
+        };
+        double with = 0, without = 0;
+        for (unsigned seed = 1; seed <= 8; ++seed) {
+            synth::ShakeProfile whip = profiles.whip;
+            whip.seed = seed;
+            const auto j = whip_jitter(whip, n, plan, share);
+            EXPECT_LT(j.with, j.without + 0.05) << lookahead << " seed " << seed;
+            with += j.with / 8;
+            without += j.without / 8;
+        }
+        EXPECT_LT(with, 0.9 * without) << lookahead << ": " << with << " " << without;
+        for (const auto& profile : {profiles.mild, profiles.strong}) {
+            const auto r = raw_path(synth::camera_path(profile, n));
+            const auto a = plan(r, share), b = plan(r, 1.0);
+            for (std::size_t i = 0; i < r.size(); ++i) {
+                EXPECT_EQ(a[i].dx_px, b[i].dx_px) << lookahead << " frame " << i;
+                EXPECT_EQ(a[i].angle_rad, b[i].angle_rad) << lookahead << " frame " << i;
+            }
+        }
+    }
+}
+
+// A jump in the raw path over one frame (here a wrong estimate: the path
+// steps by 40 px and 2 degrees while the camera did not move, as on
+// drone_chase_indoor's frame 9) is not planned through: the correction is
+// carried across it unchanged, so the output moves with the input there
+// (the correction changes by under 1 px at the jump). Without the jump
+// rule the plan pulled towards both sides of the step and swung the
+// correction across the budget, jumping by over 10 px at the step.
+TEST(WindowPlan, CarriesItsCorrectionAcrossAJump) {
+    const FastMoveProfiles profiles = fast_move_profiles();
+    const int n = 150, at = 60;
+    auto raw = raw_path(synth::camera_path(profiles.mild, n));
+    for (int k = at; k < n; ++k) {
+        raw[std::size_t(k)].dx_px -= 40.0;
+        raw[std::size_t(k)].angle_rad += 2.0 * M_PI / 180.0;
+    }
+    for (const int lookahead : {15, 30, -1}) {
+        auto plan = [&](int jump_frames) {
+            StabilizerConfig c = planner_config(std::max(lookahead, 0), 0.08);
+            c.planner.fast_move_jump_frames = jump_frames;
+            if (lookahead < 0) return plan_recorded_path(raw, c.planner, 0.08, kSize);
+            auto s = make_smoother(c);
+            return run(*s, raw);
+        };
+        // The change of the correction at the jump, px at the corners.
+        auto step = [&](const std::vector<RigidTransform>& out) {
+            const auto k = std::size_t(at);
+            const RigidTransform a = compose(out[k - 1], inverse(raw[k - 1]));
+            const RigidTransform b = compose(out[k], inverse(raw[k]));
+            return corner_motion_px(a, b, 0.5 * std::hypot(kSize.width, kSize.height));
+        };
+        const auto with = plan(PlannerOptions{}.fast_move_jump_frames), without = plan(0);
+        ASSERT_EQ(with.size(), raw.size());
+        const CropBudget budget = CropBudget::for_frame(0.08, kSize);
+        for (std::size_t i = 0; i < raw.size(); ++i)
+            EXPECT_TRUE(budget.holds(compose(with[i], inverse(raw[i])))) << "frame " << i;
+        EXPECT_LT(step(with), 1.0) << lookahead;
+        EXPECT_GT(step(without), 10.0) << lookahead;
     }
 }
 
