@@ -10,27 +10,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "util/parallel_for.hpp"
+#include "util/peak_offset.hpp"
 
 namespace disstab {
-
-namespace {
-
-/// Sub-pixel offset of a peak from three samples. The low-passed peak is
-/// close to a Gaussian, whose log is a parabola: exact for a Gaussian, and
-/// measured within 0.015 px on the synthetic scene (a parabola on the values
-/// themselves is off by up to 0.04 px). Non-positive samples have no log:
-/// fall back to the parabola.
-double peak_offset(double left, double centre, double right) {
-    if (left > 0 && centre > 0 && right > 0) {
-        const double l = std::log(left), c = std::log(centre), r = std::log(right);
-        const double curvature = l - 2 * c + r;
-        if (curvature < 0) return std::clamp(0.5 * (l - r) / curvature, -0.5, 0.5);
-    }
-    const double curvature = left - 2 * centre + right;
-    return curvature < 0 ? std::clamp(0.5 * (left - right) / curvature, -0.5, 0.5) : 0.0;
-}
-
-}  // namespace
 
 PhaseCorrelationEstimator::PhaseCorrelationEstimator(const PhaseCorrelationOptions& options)
     : options_(options) {}

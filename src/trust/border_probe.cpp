@@ -6,27 +6,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "trust/motion_trust.hpp"
+#include "util/peak_offset.hpp"
 #include "warp/affine_compensator.hpp"
 
 namespace disstab {
-
-namespace {
-
-/// Sub-pixel offset of a peak from three samples: a parabola through their
-/// logs, exact for the Gaussian peak the low-pass below makes (as in
-/// method=phase, src/estimators/phase_correlation_estimator.cpp); a parabola
-/// on the values where a sample is not positive.
-double peak_offset(double left, double centre, double right) {
-    if (left > 0 && centre > 0 && right > 0) {
-        const double l = std::log(left), c = std::log(centre), r = std::log(right);
-        const double curvature = l - 2 * c + r;
-        if (curvature < 0) return std::clamp(0.5 * (l - r) / curvature, -0.5, 0.5);
-    }
-    const double curvature = left - 2 * centre + right;
-    return curvature < 0 ? std::clamp(0.5 * (left - right) / curvature, -0.5, 0.5) : 0.0;
-}
-
-}  // namespace
 
 // The patches keep their sizes from frame to frame: so do their padded
 // buffers and windows. cv::phaseCorrelate zero-pads its inputs and the
