@@ -9,8 +9,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "util/correlation_peak.hpp"
 #include "util/parallel_for.hpp"
-#include "util/peak_offset.hpp"
 
 namespace disstab {
 
@@ -144,18 +144,10 @@ PhaseCorrelationEstimator::Peak PhaseCorrelationEstimator::correlate(const cv::M
     }
     cv::idft(cross_, surface_, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
 
-    cv::Point at;
-    double peak = 0;
-    cv::minMaxLoc(surface_, nullptr, &peak, nullptr, &at);
-    const int W = surface_.cols, H = surface_.rows;
-    auto value = [&](int x, int y) { return double(surface_.at<float>((y + H) % H, (x + W) % W)); };
-    const double dx = peak_offset(value(at.x - 1, at.y), peak, value(at.x + 1, at.y));
-    const double dy = peak_offset(value(at.x, at.y - 1), peak, value(at.x, at.y + 1));
-    // The surface is circular: indices past the middle are negative shifts.
-    const int ix = at.x > W / 2 ? at.x - W : at.x, iy = at.y > H / 2 ? at.y - H : at.y;
+    const CorrelationPeak found = circular_peak(surface_);
     Peak p;
-    p.shift_px = {ix + dx, iy + dy};
-    p.response = std::clamp(peak / w.ideal_peak, 0.0, 1.0);
+    p.shift_px = found.shift_px;
+    p.response = std::clamp(found.value / w.ideal_peak, 0.0, 1.0);
     return p;
 }
 

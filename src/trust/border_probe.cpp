@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "trust/motion_trust.hpp"
-#include "util/peak_offset.hpp"
+#include "util/correlation_peak.hpp"
 #include "warp/affine_compensator.hpp"
 
 namespace disstab {
@@ -112,15 +112,7 @@ cv::Point2d BorderProbe::correlate(const PatchScratch& p, double sigma, double& 
                 sum += raw_surface_.at<float>((raw_at.y + dy + RH) % RH, (raw_at.x + dx + RW) % RW);
         response = std::clamp(sum, 0.0, 1.0);
     }
-    cv::Point at;
-    double peak = 0;
-    cv::minMaxLoc(surface_, nullptr, &peak, nullptr, &at);
-    const int W = surface_.cols, H = surface_.rows;
-    auto value = [&](int x, int y) { return double(surface_.at<float>((y + H) % H, (x + W) % W)); };
-    const double dx = peak_offset(value(at.x - 1, at.y), peak, value(at.x + 1, at.y));
-    const double dy = peak_offset(value(at.x, at.y - 1), peak, value(at.x, at.y + 1));
-    const int ix = at.x > W / 2 ? at.x - W : at.x, iy = at.y > H / 2 ? at.y - H : at.y;
-    return {ix + dx, iy + dy};
+    return circular_peak(surface_).shift_px;
 }
 
 BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
