@@ -17,6 +17,11 @@ plugins_install_dir = get_option('libdir') / 'gstreamer-1.0'
 
 # OpenCV's headers trip -Wdeprecated-enum-enum-conversion and friends.
 add_project_arguments('-Wno-deprecated-enum-enum-conversion', language : 'cpp')
+# The sparse DIS flow's 8-lane helpers take 32-byte vectors by value; they
+# are always inlined, so GCC's note that such parameters changed ABI in GCC
+# 4.6 is about a call that never happens.
+add_project_arguments(meson.get_compiler('cpp').get_supported_arguments('-Wno-psabi'),
+  language : 'cpp')
 
 # -Dfuzz=true (scripts/fuzz.sh): every target instrumented for libFuzzer,
 # ASan and UBSan; the harnesses in tests/fuzz link the fuzzer's main.

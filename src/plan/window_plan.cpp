@@ -36,8 +36,10 @@ std::vector<char> fast_move_motions(const std::vector<RigidTransform>& raw,
     const double margin = std::min(budget.margin_x_px, budget.margin_y_px);
     std::vector<char> in_move(n, 0);
     bool any = false;
-    for (std::size_t k = 1; k < n; ++k)
-        any |= bool(in_move[k] = is_fast_move(motion[k], *mid, margin, options));
+    for (std::size_t k = 1; k < n; ++k) {
+        in_move[k] = is_fast_move(motion[k], *mid, margin, options);
+        any = any || in_move[k];
+    }
     if (!any) return {};
     // The move's ramps: the motions next to it, outwards, while they pass
     // the ramp test.
