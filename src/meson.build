@@ -43,6 +43,7 @@ core_sources = files(
   'synthetic/synthetic_scene.cpp',
   'synthetic/shake_presets.cpp',
   'util/parallel_for.cpp',
+  'util/spectral_lowpass.cpp',
   'util/worker_pool.cpp',
 )
 

@@ -11,6 +11,7 @@
 
 #include "util/correlation_peak.hpp"
 #include "util/parallel_for.hpp"
+#include "util/spectral_lowpass.hpp"
 
 namespace disstab {
 
@@ -27,18 +28,8 @@ void PhaseCorrelationEstimator::make_window(cv::Size size, double sigma, Window&
     w.dft_size = {cv::getOptimalDFTSize(size.width), cv::getOptimalDFTSize(size.height)};
     cv::createHanningWindow(w.hanning, size, CV_32F);
     // Weights of the normalised cross-power spectrum: a Gaussian in
-    // frequency (cycles/px, DFT layout with negative frequencies at the
-    // end), so the correlation peak is a Gaussian of 1 / (2 pi sigma) px.
-    w.lowpass.create(w.dft_size, CV_32F);
-    const int W = w.dft_size.width, H = w.dft_size.height;
-    for (int y = 0; y < H; ++y) {
-        const double fy = double(y <= H / 2 ? y : y - H) / H;
-        float* row = w.lowpass.ptr<float>(y);
-        for (int x = 0; x < W; ++x) {
-            const double fx = double(x <= W / 2 ? x : x - W) / W;
-            row[x] = sigma > 0 ? float(std::exp(-(fx * fx + fy * fy) / (2 * sigma * sigma))) : 1.0f;
-        }
-    }
+    // frequency, so the correlation peak is a Gaussian of 1 / (2 pi sigma) px.
+    w.lowpass = gaussian_spectrum_lowpass(w.dft_size, sigma);
     // Identical content has a normalised spectrum of all ones: its peak is
     // the mean weight (cv::idft with DFT_SCALE).
     w.ideal_peak = std::max(1e-12, cv::mean(w.lowpass)[0]);

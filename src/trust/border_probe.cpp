@@ -7,6 +7,7 @@
 
 #include "trust/motion_trust.hpp"
 #include "util/correlation_peak.hpp"
+#include "util/spectral_lowpass.hpp"
 #include "warp/affine_compensator.hpp"
 
 namespace disstab {
@@ -43,16 +44,7 @@ const BorderProbe::Lowpass& BorderProbe::lowpass(cv::Size dft_size, double sigma
     Lowpass l;
     l.size = dft_size;
     l.sigma = sigma;
-    l.weights.create(dft_size, CV_32F);
-    const int W = dft_size.width, H = dft_size.height;
-    for (int y = 0; y < H; ++y) {
-        const double fy = double(y <= H / 2 ? y : y - H) / H;
-        float* row = l.weights.ptr<float>(y);
-        for (int x = 0; x < W; ++x) {
-            const double fx = double(x <= W / 2 ? x : x - W) / W;
-            row[x] = float(std::exp(-(fx * fx + fy * fy) / (2 * sigma * sigma)));
-        }
-    }
+    l.weights = gaussian_spectrum_lowpass(dft_size, sigma);
     lowpasses_.push_back(std::move(l));
     return lowpasses_.back();
 }
