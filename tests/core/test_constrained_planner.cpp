@@ -101,6 +101,18 @@ StabilizerConfig planner_config(int lookahead, double budget) {
     return c;
 }
 
+// The path smoother=planner gives `raw` inside an 8% budget at `lookahead`
+// (-1: the whole-path plan of two-pass), its options changed by `tweak`.
+template <class Tweak>
+std::vector<RigidTransform> plan_path(const std::vector<RigidTransform>& raw, int lookahead,
+                                      const Tweak& tweak) {
+    StabilizerConfig c = planner_config(std::max(lookahead, 0), 0.08);
+    tweak(c.planner);
+    if (lookahead < 0) return plan_recorded_path(raw, c.planner, 0.08, kSize);
+    auto s = make_smoother(c);
+    return run(*s, raw);
+}
+
 }  // namespace
 
 TEST(ConstrainedPlanner, LookaheadIsTheDelay) {
@@ -240,11 +252,8 @@ TEST(ConstrainedPlanner, HuberPenaltyTurnsIntoAPanNearTheStep) {
         const auto raw = raw_path(poses);
         for (int l : {15, 30, -1}) {  // -1: the recorded path (two-pass)
             auto plan = [&](double huber) {
-                StabilizerConfig c = planner_config(l < 0 ? 0 : l, 0.08);
-                c.planner.acceleration_huber_px = huber;
-                if (l < 0) return plan_recorded_path(raw, c.planner, 0.08, kSize);
-                auto s = make_smoother(c);
-                return run(*s, raw);
+                return plan_path(raw, l,
+                                 [&](PlannerOptions& o) { o.acceleration_huber_px = huber; });
             };
             const double huber =
                 true_jitter(plan(PlannerOptions{}.acceleration_huber_px), poses, intended);
@@ -334,6 +343,22 @@ WhipJitter whip_jitter(const synth::ShakeProfile& whip, int n, const Plan& plan,
             true_jitter(plan(raw, 0.0), poses, intended)};
 }
 
+// Mild and strong shake hold no fast move: their plans are the same to the
+// bit with a fast-move rule (`plan(raw, on)`) and without it
+// (`plan(raw, off)`).
+template <class Plan>
+void expect_same_without_fast_moves(const FastMoveProfiles& profiles, int n, const Plan& plan,
+                                    double on, double off, int lookahead) {
+    for (const auto& profile : {profiles.mild, profiles.strong}) {
+        const auto raw = raw_path(synth::camera_path(profile, n));
+        const auto a = plan(raw, on), b = plan(raw, off);
+        for (std::size_t i = 0; i < raw.size(); ++i) {
+            EXPECT_EQ(a[i].dx_px, b[i].dx_px) << lookahead << " frame " << i;
+            EXPECT_EQ(a[i].angle_rad, b[i].angle_rad) << lookahead << " frame " << i;
+        }
+    }
+}
+
 }  // namespace
 
 // A whip pan (24 px/frame for 16 frames) under mild shake: the causal
@@ -346,14 +371,10 @@ WhipJitter whip_jitter(const synth::ShakeProfile& whip, int n, const Plan& plan,
 // gimbal's without the fast-move rule).
 TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
     const FastMoveProfiles profiles = fast_move_profiles();
-    const synth::ShakeProfile &mild = profiles.mild, &whip = profiles.whip,
-                              &strong = profiles.strong;
+    const synth::ShakeProfile& whip = profiles.whip;
     const int n = 240;
     auto plan = [&](const std::vector<RigidTransform>& raw, double factor) {
-        StabilizerConfig c = planner_config(0, 0.08);
-        c.planner.fast_move_factor = factor;
-        auto s = make_smoother(c);
-        return run(*s, raw);
+        return plan_path(raw, 0, [&](PlannerOptions& o) { o.fast_move_factor = factor; });
     };
     const double factor = PlannerOptions{}.fast_move_factor;
     ASSERT_GT(factor, 0);
@@ -362,14 +383,7 @@ TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
         EXPECT_LT(with, 0.5 * input) << with << " " << without << " " << input;
         EXPECT_LT(with, 0.5 * without) << with << " " << without << " " << input;
     }
-    for (const auto& profile : {mild, strong}) {
-        const auto raw = raw_path(synth::camera_path(profile, n));
-        const auto with = plan(raw, factor), without = plan(raw, 0.0);
-        for (std::size_t i = 0; i < raw.size(); ++i) {
-            EXPECT_EQ(with[i].dx_px, without[i].dx_px) << "frame " << i;
-            EXPECT_EQ(with[i].angle_rad, without[i].angle_rad) << "frame " << i;
-        }
-    }
+    expect_same_without_fast_moves(profiles, n, plan, factor, 0.0, 0);
 }
 
 // The window plan (15 and 30 frames of look-ahead, and the two-pass plan
@@ -384,31 +398,20 @@ TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
 // bit the same plan).
 TEST(WindowPlan, FollowsAFastMoveAndNothingElse) {
     const FastMoveProfiles profiles = fast_move_profiles();
-    const synth::ShakeProfile &mild = profiles.mild, &whip = profiles.whip,
-                              &strong = profiles.strong;
+    const synth::ShakeProfile& whip = profiles.whip;
     const int n = 240;
     const double scale = PlannerOptions{}.fast_move_follow_scale;
     ASSERT_GT(scale, 1.0);
     for (const int lookahead : {15, 30, -1}) {
         auto plan = [&](const std::vector<RigidTransform>& raw, double follow_scale) {
-            StabilizerConfig c = planner_config(std::max(lookahead, 0), 0.08);
-            c.planner.fast_move_follow_scale = follow_scale;
-            if (lookahead < 0) return plan_recorded_path(raw, c.planner, 0.08, kSize);
-            auto s = make_smoother(c);
-            return run(*s, raw);
+            return plan_path(raw, lookahead,
+                             [&](PlannerOptions& o) { o.fast_move_follow_scale = follow_scale; });
         };
         const auto [input, with, without] = whip_jitter(whip, n, plan, scale);
         EXPECT_LT(with, 0.6 * input) << lookahead << ": " << with << " " << without << " " << input;
         EXPECT_LT(with, 0.8 * without)
             << lookahead << ": " << with << " " << without << " " << input;
-        for (const auto& profile : {mild, strong}) {
-            const auto r = raw_path(synth::camera_path(profile, n));
-            const auto a = plan(r, scale), b = plan(r, 0.0);
-            for (std::size_t i = 0; i < r.size(); ++i) {
-                EXPECT_EQ(a[i].dx_px, b[i].dx_px) << lookahead << " frame " << i;
-                EXPECT_EQ(a[i].angle_rad, b[i].angle_rad) << lookahead << " frame " << i;
-            }
-        }
+        expect_same_without_fast_moves(profiles, n, plan, scale, 0.0, lookahead);
     }
 }
 
@@ -428,11 +431,9 @@ TEST(WindowPlan, PinsTheRampsOfAFastMove) {
     for (const int lookahead : {15, 30, -1}) {
         // ramp share 1: the ramp test is the fast-move test itself
         auto plan = [&](const std::vector<RigidTransform>& raw, double ramp_share) {
-            StabilizerConfig c = planner_config(std::max(lookahead, 0), 0.08);
-            c.planner.fast_move_ramp_share = ramp_share > 0 ? ramp_share : 1.0;
-            if (lookahead < 0) return plan_recorded_path(raw, c.planner, 0.08, kSize);
-            auto s = make_smoother(c);
-            return run(*s, raw);
+            return plan_path(raw, lookahead, [&](PlannerOptions& o) {
+                o.fast_move_ramp_share = ramp_share > 0 ? ramp_share : 1.0;
+            });
         };
         double with = 0, without = 0;
         for (unsigned seed = 1; seed <= 8; ++seed) {
@@ -444,14 +445,7 @@ TEST(WindowPlan, PinsTheRampsOfAFastMove) {
             without += j.without / 8;
         }
         EXPECT_LT(with, 0.9 * without) << lookahead << ": " << with << " " << without;
-        for (const auto& profile : {profiles.mild, profiles.strong}) {
-            const auto r = raw_path(synth::camera_path(profile, n));
-            const auto a = plan(r, share), b = plan(r, 1.0);
-            for (std::size_t i = 0; i < r.size(); ++i) {
-                EXPECT_EQ(a[i].dx_px, b[i].dx_px) << lookahead << " frame " << i;
-                EXPECT_EQ(a[i].angle_rad, b[i].angle_rad) << lookahead << " frame " << i;
-            }
-        }
+        expect_same_without_fast_moves(profiles, n, plan, share, 1.0, lookahead);
     }
 }
 
@@ -472,11 +466,8 @@ TEST(WindowPlan, CarriesItsCorrectionAcrossAJump) {
     }
     for (const int lookahead : {15, 30, -1}) {
         auto plan = [&](int jump_frames) {
-            StabilizerConfig c = planner_config(std::max(lookahead, 0), 0.08);
-            c.planner.fast_move_jump_frames = jump_frames;
-            if (lookahead < 0) return plan_recorded_path(raw, c.planner, 0.08, kSize);
-            auto s = make_smoother(c);
-            return run(*s, raw);
+            return plan_path(raw, lookahead,
+                             [&](PlannerOptions& o) { o.fast_move_jump_frames = jump_frames; });
         };
         // The change of the correction at the jump, px at the corners.
         auto step = [&](const std::vector<RigidTransform>& out) {
