@@ -328,15 +328,25 @@ MotionEstimate HarrisEstimator::estimate(const cv::Mat& prev_grey, const cv::Mat
         // pyrDown keeps every other pixel: coarse pixel x is analysis pixel f x.
         detect_corners(coarse_prev_, options_.max_corners / 2,
                        std::max(2, options_.min_distance_px / f), coarse_corners_);
-        track(coarse_prev_, coarse_curr_, coarse_corners_, {}, options_.coarse_radius_px, f,
-              coarse_tracks_);
-        if (int(coarse_tracks_.size()) >= options_.min_support) {
+        auto coarse_prior = [&](int radius_px) {
+            track(coarse_prev_, coarse_curr_, coarse_corners_, {}, radius_px, f, coarse_tracks_);
+            if (int(coarse_tracks_.size()) < options_.min_support) return false;
             const Similarity s = fit_best_start(coarse_tracks_, centre, {}, options_.fit_iterations,
                                                 options_.fit_tolerance_px * f, options_.hypotheses);
-            if (count_support(coarse_tracks_, s, centre, options_.inlier_threshold_px * f) >=
+            if (count_support(coarse_tracks_, s, centre, options_.inlier_threshold_px * f) <
                 options_.min_support)
-                prior = s;
-        }
+                return false;
+            prior = s;
+            return true;
+        };
+        // A motion beyond the coarse search (extreme shake at 10 fps: 22
+        // analysis px in one frame, where 2 x 8 + 4 reach 20) leaves no
+        // track there and none at full resolution: no estimate, and the
+        // frame was held, its 45 px left out of the path (1.90x on seed 3
+        // against the other methods' 3.9x). Searched again twice as far,
+        // only then: a wider search meets more look-alikes (the SSD ratio
+        // test drops them), and costs four times as much.
+        if (!coarse_prior(options_.coarse_radius_px)) coarse_prior(2 * options_.coarse_radius_px);
     }
     predicted_.resize(corners_.size());
     for (std::size_t i = 0; i < corners_.size(); ++i)

@@ -152,3 +152,24 @@ TEST(Harris, CoarseLevelCarriesLargeMotion) {
     const MotionEstimate l = lost.estimate(scene.render(pose0, 0), scene.render(pose1, 1));
     EXPECT_TRUE(!l.ok || std::abs(l.motion.dx_px - truth.dx_px) > 1.0);
 }
+
+// Beyond the coarse search too (2 x 8 + 4 = 20 analysis px): the extreme
+// shake of 10 fps footage moves 22 px between two frames (bench/compare
+// extreme-shake, seed 3, frame 37, 45 px at full resolution). The coarse
+// level is searched again twice as far; before, there was no estimate and
+// the frame was held.
+TEST(Harris, CoarseSearchWidensForMotionBeyondIt) {
+    synth::SyntheticScene scene({320, 240}, 14);
+    for (const RigidTransform& pose1 :
+         {RigidTransform{8.0, 22.0, rad_from_deg(-1.4)}, RigidTransform{-25.0, -6.0, 0.0}}) {
+        const RigidTransform pose0{0, 0, 0};
+        const RigidTransform truth = synth::motion_between(pose0, pose1);
+        HarrisEstimator est({});
+        const MotionEstimate e = est.estimate(scene.render(pose0, 0), scene.render(pose1, 1));
+        ASSERT_TRUE(e.ok);
+        EXPECT_NEAR(e.motion.dx_px, truth.dx_px, 0.1);
+        EXPECT_NEAR(e.motion.dy_px, truth.dy_px, 0.1);
+        EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.05);
+        EXPECT_GT(e.confidence, 0.7);
+    }
+}
