@@ -288,9 +288,43 @@ MotionEstimate PhaseCorrelationEstimator::measure(const cv::Mat& prev_grey,
     if (!(prev_.stddev >= min_std) || !(curr_.stddev >= min_std)) return result;
     const double full = std::max(1e-6, options_.full_confidence_response);
 
-    TileFit fit;
+    // The whole-frame peak, computed once and only when needed. Its spectra
+    // exist already without tiles; with tiles they are made now, for the
+    // frames that lack them (the previous one may have been analysed for a
+    // fit that succeeded).
+    bool have_global = false;
+    Peak global;
+    const auto global_peak = [&]() -> const Peak& {
+        if (have_global) return global;
+        for (auto [grey, spectra] :
+             {std::pair{&prev_grey, &prev_}, std::pair{&curr_grey, &curr_}}) {
+            if (spectra->has_global) continue;
+            grey->convertTo(float_, CV_32F);
+            global_spectrum(float_, *spectra);
+        }
+        global = correlate(prev_.global, curr_.global, global_window_);
+        have_global = true;
+        return global;
+    };
+
+    int textured = 0;      // tiles of the first pass not flat in either frame
+    int global_agree = 0;  // of those, agreeing with the global translation
     if (!tiles_.empty()) {
-        fit = fit_tiles(curr_.tiles, curr_.tile_stddev, centre, tile_window_);
+        TileFit fit = fit_tiles(curr_.tiles, curr_.tile_stddev, centre, tile_window_);
+        textured = fit.textured;
+        const double corner_px = std::hypot(centre.x, centre.y);
+        if (!fit.ok) {
+            const Peak& g = global_peak();
+            const RigidTransform translation{g.shift_px.x, g.shift_px.y, 0.0};
+            // The tiles say how far to trust the global translation: those
+            // agreeing with it (counted now, on the first pass's tiles).
+            for (int i = 0; i < int(correspondences_.size()); ++i)
+                if (rigid_residual(correspondences_, i, translation, centre) <
+                    options_.inlier_threshold_px)
+                    ++global_agree;
+            if (g.response >= options_.min_response)
+                fit = recentred_on_global(curr_grey, translation, centre);
+        }
         // Rotation smears the tile peaks (the fitted translation is off by
         // up to 0.07 px at 1.5 deg), and a large shift leaves the tiles
         // little overlap (0.1-0.2 px off at 20 px). Undo the fitted motion
@@ -303,7 +337,6 @@ MotionEstimate PhaseCorrelationEstimator::measure(const cv::Mat& prev_grey,
         // second fit (0.1 px at full resolution at a shift of x.75, measured);
         // under a rotation the interpolation phase varies over the frame and
         // averages out.
-        const double corner_px = std::hypot(centre.x, centre.y);
         const RigidTransform m{double(std::lround(fit.motion.dx_px)),
                                double(std::lround(fit.motion.dy_px)), fit.motion.angle_rad};
         if (fit.ok && std::abs(m.angle_rad) * corner_px + std::hypot(m.dx_px, m.dy_px) >
@@ -331,33 +364,52 @@ MotionEstimate PhaseCorrelationEstimator::measure(const cv::Mat& prev_grey,
         }
     }
 
-    // Translation only, from the whole-frame peak. Its spectra exist
-    // already without tiles; with tiles they are made now, for the frames
-    // that lack them (the previous one may have been analysed for a fit
-    // that succeeded).
-    for (auto [grey, spectra] : {std::pair{&prev_grey, &prev_}, std::pair{&curr_grey, &curr_}}) {
-        if (spectra->has_global) continue;
-        grey->convertTo(float_, CV_32F);
-        global_spectrum(float_, *spectra);
-    }
-    const Peak global = correlate(prev_.global, curr_.global, global_window_);
-    if (!(global.response >= options_.min_response)) return result;
-    const RigidTransform translation{global.shift_px.x, global.shift_px.y, 0.0};
-    result.motion = translation;
+    // Translation only, from the whole-frame peak.
+    const Peak& g = global_peak();
+    if (!(g.response >= options_.min_response)) return result;
+    result.motion = {g.shift_px.x, g.shift_px.y, 0.0};
     result.ok = true;
-    result.confidence = std::min(1.0, global.response / full);
+    result.confidence = std::min(1.0, g.response / full);
     result.support = 1;
     // The tiles (if any) say how far to trust it: those agreeing with it.
-    if (fit.textured > 0) {
-        int agree = 0;
-        for (int i = 0; i < int(correspondences_.size()); ++i)
-            if (rigid_residual(correspondences_, i, translation, centre) <
-                options_.inlier_threshold_px)
-                ++agree;
-        result.support = agree;
-        result.confidence *= double(agree) / fit.textured;
+    if (textured > 0) {
+        result.support = global_agree;
+        result.confidence *= double(global_agree) / textured;
     }
     return result;
+}
+
+// Where the tiles lost each other, a shift beyond a good part of a tile
+// leaves them too little overlap for a peak above min_tile_response (on
+// extreme shake at 10 fps, 21 analysis px down a 60 px tile: bench/compare
+// extreme-shake, seed 3, frame 37); the whole frame still has its peak.
+// Its translation, undone on the current frame as the first pass's motion
+// is, gives the tiles back their overlap, and their fit the rotation and a
+// confidence (the second pass then refines it as any first pass). Without
+// it the translation alone had no agreeing tile, confidence 0, and the
+// frame was held: a 45 px motion left out of the path, 2.09x on seed 3
+// against the other methods' 3.9x. Only for shifts the tiles cannot hold:
+// where they failed at a small one, the frame is flat or torn, and a fit
+// after the global peak (which may be an object's) is not to be believed
+// more than before.
+PhaseCorrelationEstimator::TileFit PhaseCorrelationEstimator::recentred_on_global(
+    const cv::Mat& curr_grey, const RigidTransform& translation, const cv::Point2d& centre) {
+    // A fifth of a 60 px tile, 12 px: within that the tiles' peaks still
+    // stand out (the first pass fits the 15 px steps of extreme shake).
+    constexpr double kRecentreTileFraction = 0.2;
+    const double tile_side = std::min(tile_window_.size.width, tile_window_.size.height);
+    if (!(std::hypot(translation.dx_px, translation.dy_px) > kRecentreTileFraction * tile_side))
+        return {};
+    const RigidTransform m{double(std::lround(translation.dx_px)),
+                           double(std::lround(translation.dy_px)), 0.0};
+    cv::warpAffine(curr_grey, compensated_, cv::Mat(to_matrix(m, centre)), curr_grey.size(),
+                   cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+    compensated_.convertTo(float_, CV_32F);
+    analyse_tiles(compensated_, float_, compensated_tiles_, compensated_stddev_);
+    TileFit fit = fit_tiles(compensated_tiles_, compensated_stddev_, centre,
+                            second_pass_window(translation, std::hypot(centre.x, centre.y)));
+    if (fit.ok) fit.motion = compose(m, fit.motion);
+    return fit;
 }
 
 }  // namespace disstab

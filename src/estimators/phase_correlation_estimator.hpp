@@ -89,6 +89,11 @@ private:
     /// The tile window of the second pass: tile_window_, or one whose
     /// low-pass is narrowed for the motion blur of a large motion.
     const Window& second_pass_window(const RigidTransform& motion, double corner_px);
+    /// The first pass's tiles failed and the whole frame's peak is
+    /// `translation`: the tiles fitted with it undone (the motion composed
+    /// back), or no fit where the shift is small (see the .cpp).
+    TileFit recentred_on_global(const cv::Mat& curr_grey, const RigidTransform& translation,
+                                const cv::Point2d& centre);
     void layout(cv::Size size);
     static void make_window(cv::Size size, double sigma, Window& w);
     void analyse(const cv::Mat& grey, FrameSpectra& out);

@@ -178,3 +178,30 @@ TEST(PhaseCorrelation, MotionBlurLowPassFollowsTheExposures) {
     EXPECT_LT(with, 1.0);
     EXPECT_LT(with, 0.6 * without);
 }
+
+// A shift the tiles cannot hold: their peaks fall under min_tile_response
+// once the shift takes a good part of a tile (extreme shake at 10 fps,
+// bench/compare extreme-shake seed 3 frame 37: 22 analysis px down 60 px
+// tiles, with motion blur). Here tiles of 32 px and a sharp pair make the
+// same case: the whole frame still has its peak, and the tiles, fitted
+// again with its translation undone, give the rotation and a confidence.
+// Before, the translation alone came out, angle 0 at confidence 0 (no tile
+// agreed with it), and the frame was held.
+TEST(PhaseCorrelation, TilesRecentredOnTheGlobalPeakAfterALargeShift) {
+    synth::SyntheticScene scene({320, 240}, 14);
+    PhaseCorrelationOptions small_tiles;
+    small_tiles.max_tile_px = 32;
+    for (const RigidTransform& pose1 : {RigidTransform{4.0, 18.0, rad_from_deg(1.0)},
+                                        RigidTransform{-20.0, 5.0, rad_from_deg(-1.0)}}) {
+        const RigidTransform pose0{0, 0, 0};
+        const RigidTransform truth = synth::motion_between(pose0, pose1);
+        PhaseCorrelationEstimator est(small_tiles);
+        const MotionEstimate e = est.estimate(scene.render(pose0, 0), scene.render(pose1, 1));
+        ASSERT_TRUE(e.ok);
+        print_errors(e, truth);
+        EXPECT_NEAR(e.motion.dx_px, truth.dx_px, 0.1);
+        EXPECT_NEAR(e.motion.dy_px, truth.dy_px, 0.1);
+        EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.1);
+        EXPECT_GT(e.confidence, 0.8);
+    }
+}
