@@ -5,6 +5,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "trust/motion_trust.hpp"
 #include "util/correlation_peak.hpp"
 #include "util/spectral_lowpass.hpp"
@@ -32,6 +36,8 @@ BorderProbe::PatchScratch& BorderProbe::scratch(cv::Size size) {
                        cv::Scalar::all(0));
     p.a = cv::Mat::zeros(m, n, CV_32F);
     p.b = cv::Mat::zeros(m, n, CV_32F);
+    p.cross = cv::Mat::zeros(m, n, CV_32FC2);
+    p.raw_cross = cv::Mat::zeros(m, n, CV_32FC2);
     return p;
 }
 
@@ -60,51 +66,84 @@ const BorderProbe::Lowpass& BorderProbe::lowpass(cv::Size dft_size, double sigma
 // large-object-plain profile, where the ring replaces the estimate on
 // nearly every frame, the whitened spectrum's noisy high frequencies cost
 // as much again (0.40 against 0.30 px RMS for the ring alone, 150 frames).
-cv::Point2d BorderProbe::correlate(const PatchScratch& p, double sigma, double& response) {
+cv::Point2d BorderProbe::correlate(PatchScratch& p, double sigma, double& response) {
     // p.a and p.b are the patches at their DFT size, zeros around them.
     const cv::Size dft_size = p.a.size();
-    cv::multiply(p.a, p.window, padded_a_);
-    cv::multiply(p.b, p.window, padded_b_);
-    cv::dft(padded_a_, spectrum_a_, cv::DFT_COMPLEX_OUTPUT);
-    cv::dft(padded_b_, spectrum_b_, cv::DFT_COMPLEX_OUTPUT);
+    cv::multiply(p.a, p.window, p.padded_a);
+    cv::multiply(p.b, p.window, p.padded_b);
+    cv::dft(p.padded_a, p.spectrum_a, cv::DFT_COMPLEX_OUTPUT);
+    cv::dft(p.padded_b, p.spectrum_b, cv::DFT_COMPLEX_OUTPUT);
     const Lowpass& lp = lowpass(dft_size, sigma);
-    cross_.create(dft_size, CV_32FC2);
-    raw_cross_.create(dft_size, CV_32FC2);
+    // The inverse DFTs below are complex-to-real: cv::idft reads only the
+    // columns 0..n/2 of their input (the rest is the conjugate mirror of
+    // those, and is never read: tests/core/trust/test_border_probe.cpp), so
+    // the cross-power spectra are made there only; the other columns stay
+    // the zeros scratch() put there. Four bins at a time in SSE2: each lane
+    // does the scalar loop's float operations in its order (no fused
+    // multiply-add on the x86-64 baseline; sqrt and division are correctly
+    // rounded), so the spectra are the same to the bit.
+    const int half = dft_size.width / 2 + 1;
     for (int y = 0; y < dft_size.height; ++y) {
-        const cv::Vec2f* fa = spectrum_a_.ptr<cv::Vec2f>(y);
-        const cv::Vec2f* fb = spectrum_b_.ptr<cv::Vec2f>(y);
+        const float* fa = p.spectrum_a.ptr<float>(y);
+        const float* fb = p.spectrum_b.ptr<float>(y);
         const float* w = lp.weights.ptr<float>(y);
-        cv::Vec2f* c = cross_.ptr<cv::Vec2f>(y);
-        cv::Vec2f* raw = raw_cross_.ptr<cv::Vec2f>(y);
-        for (int x = 0; x < dft_size.width; ++x) {
+        float* c = p.cross.ptr<float>(y);
+        float* raw = p.raw_cross.ptr<float>(y);
+        int x = 0;
+#if defined(__SSE2__)
+        const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+        for (; x + 4 <= half; x += 4) {
+            const __m128 a0 = _mm_loadu_ps(fa + 2 * x), a1 = _mm_loadu_ps(fa + 2 * x + 4);
+            const __m128 b0 = _mm_loadu_ps(fb + 2 * x), b1 = _mm_loadu_ps(fb + 2 * x + 4);
+            const __m128 ar = _mm_shuffle_ps(a0, a1, _MM_SHUFFLE(2, 0, 2, 0));
+            const __m128 ai = _mm_shuffle_ps(a0, a1, _MM_SHUFFLE(3, 1, 3, 1));
+            const __m128 br = _mm_shuffle_ps(b0, b1, _MM_SHUFFLE(2, 0, 2, 0));
+            const __m128 bi = _mm_shuffle_ps(b0, b1, _MM_SHUFFLE(3, 1, 3, 1));
+            const __m128 re = _mm_add_ps(_mm_mul_ps(br, ar), _mm_mul_ps(bi, ai));
+            const __m128 im = _mm_sub_ps(_mm_mul_ps(bi, ar), _mm_mul_ps(br, ai));
+            const __m128 mag = _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(re, re), _mm_mul_ps(im, im)));
+            const __m128 inv = _mm_and_ps(_mm_div_ps(one, mag), _mm_cmpgt_ps(mag, zero));
+            const __m128 rre = _mm_mul_ps(re, inv), rim = _mm_mul_ps(im, inv);
+            const __m128 wx = _mm_loadu_ps(w + x);
+            const __m128 cre = _mm_mul_ps(rre, wx), cim = _mm_mul_ps(rim, wx);
+            _mm_storeu_ps(raw + 2 * x, _mm_unpacklo_ps(rre, rim));
+            _mm_storeu_ps(raw + 2 * x + 4, _mm_unpackhi_ps(rre, rim));
+            _mm_storeu_ps(c + 2 * x, _mm_unpacklo_ps(cre, cim));
+            _mm_storeu_ps(c + 2 * x + 4, _mm_unpackhi_ps(cre, cim));
+        }
+#endif
+        for (; x < half; ++x) {
             // b * conj(a): peaks at the shift of b relative to a.
-            const float re = fb[x][0] * fa[x][0] + fb[x][1] * fa[x][1];
-            const float im = fb[x][1] * fa[x][0] - fb[x][0] * fa[x][1];
+            const float ar = fa[2 * x], ai = fa[2 * x + 1], br = fb[2 * x], bi = fb[2 * x + 1];
+            const float re = br * ar + bi * ai;
+            const float im = bi * ar - br * ai;
             const float mag = std::sqrt(re * re + im * im);
             const float inv = mag > 0 ? 1.0f / mag : 0.0f;
-            c[x] = {re * inv * w[x], im * inv * w[x]};
-            raw[x] = {re * inv, im * inv};
+            c[2 * x] = re * inv * w[x];
+            c[2 * x + 1] = im * inv * w[x];
+            raw[2 * x] = re * inv;
+            raw[2 * x + 1] = im * inv;
         }
     }
-    cv::idft(cross_, surface_, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+    cv::idft(p.cross, p.surface, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
     // Whether the patch has a say is decided as cv::phaseCorrelate decides
     // it, on the whitened surface: the sum of its 5x5 samples about its
     // peak (1 for identical patches), for which min_response was
     // calibrated. (931aa43 measured the low-passed peak against its ideal
     // instead; that was not what made two of the shared clips' outputs
     // shakier than the input: with this measure they were as shaky.)
-    cv::idft(raw_cross_, raw_surface_, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+    cv::idft(p.raw_cross, p.raw_surface, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
     {
         cv::Point raw_at;
-        cv::minMaxLoc(raw_surface_, nullptr, nullptr, nullptr, &raw_at);
-        const int RW = raw_surface_.cols, RH = raw_surface_.rows;
+        cv::minMaxLoc(p.raw_surface, nullptr, nullptr, nullptr, &raw_at);
+        const int RW = p.raw_surface.cols, RH = p.raw_surface.rows;
         double sum = 0;
         for (int dy = -2; dy <= 2; ++dy)
             for (int dx = -2; dx <= 2; ++dx)
-                sum += raw_surface_.at<float>((raw_at.y + dy + RH) % RH, (raw_at.x + dx + RW) % RW);
+                sum += p.raw_surface.at<float>((raw_at.y + dy + RH) % RH, (raw_at.x + dx + RW) % RW);
         response = std::clamp(sum, 0.0, 1.0);
     }
-    return circular_peak(surface_).shift_px;
+    return circular_peak(p.surface).shift_px;
 }
 
 BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,

@@ -48,6 +48,10 @@ private:
         cv::Size size;   ///< the patch's
         cv::Mat window;  ///< its Hanning window, zero-padded
         cv::Mat a, b;    ///< the two patches, top-left, zeros around
+        // correlate()'s scratch at this DFT size: kept with it, so that the
+        // patches' two sizes, taken in turn, do not reallocate each other's.
+        cv::Mat padded_a, padded_b, spectrum_a, spectrum_b, cross, raw_cross, surface,
+            raw_surface;
     };
     PatchScratch& scratch(cv::Size size);
     struct Lowpass {
@@ -59,13 +63,11 @@ private:
     /// Shift of p.b relative to p.a (b(x) ~ a(x - s)) by the low-passed
     /// correlation, and the response of the whitened surface's peak
     /// (cv::phaseCorrelate's), 0..1.
-    cv::Point2d correlate(const PatchScratch& p, double sigma, double& response);
+    cv::Point2d correlate(PatchScratch& p, double sigma, double& response);
 
     BorderProbeOptions options_;
     std::vector<PatchScratch> scratch_;  ///< by patch size
     std::vector<Lowpass> lowpasses_;     ///< by DFT size and sigma
-    cv::Mat padded_a_, padded_b_, spectrum_a_, spectrum_b_, cross_, surface_, raw_cross_,
-        raw_surface_;         // correlate()'s scratch
     cv::Mat warped_, valid_;  ///< one patch of the warped previous frame, its coverage
     Correspondences shifts_;
 };

@@ -159,3 +159,24 @@ TEST(BorderAndConsistencyCheck, CorrectsAWrongLargeEstimateOfSharpFrames) {
                 err, corner_distance_px(wrong, truth, analysis));
     EXPECT_LE(err, 0.4);
 }
+
+// BorderProbe::correlate() makes its cross-power spectra in the columns
+// 0..n/2 only, as cv::idft's complex-to-real inverse reads no others (the
+// rest are the conjugate mirror): garbage there must not change the
+// surface, at the DFT sizes of the ring's patches (320x240 analysis
+// frames: 160x24 and 24x96) and at odd ones.
+TEST(BorderProbe, ComplexToRealInverseReadsHalfTheColumns) {
+    cv::RNG rng(5);
+    for (const cv::Size size : {cv::Size(160, 24), cv::Size(24, 96), cv::Size(25, 27),
+                                cv::Size(45, 30), cv::Size(81, 64)}) {
+        cv::Mat a(size, CV_32F), spectrum, full, half;
+        rng.fill(a, cv::RNG::UNIFORM, -1.0, 1.0);
+        cv::dft(a, spectrum, cv::DFT_COMPLEX_OUTPUT);
+        cv::idft(spectrum, full, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+        for (int y = 0; y < size.height; ++y)
+            for (int x = size.width / 2 + 1; x < size.width; ++x)
+                spectrum.at<cv::Vec2f>(y, x) = {float(rng.uniform(-1e3, 1e3)), 7.0f};
+        cv::idft(spectrum, half, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+        EXPECT_EQ(cv::norm(full, half, cv::NORM_INF), 0.0) << size;
+    }
+}
