@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include <opencv2/imgproc.hpp>
 
@@ -15,6 +16,51 @@
 #include "warp/affine_compensator.hpp"
 
 namespace disstab {
+
+namespace border_probe_detail {
+
+// What convertTo(CV_32F), cv::mean and `-=` make of an 8-bit patch, in one
+// pass instead of three: the grey levels are integers, so their sum is
+// exact in any order and the mean is cv::mean's (the sum times 1 / n, in
+// double); `-=` subtracts it rounded to float, as cv::subtract converts a
+// scalar to the array's depth. tests/core/trust/test_border_probe.cpp
+// compares the two on random patches.
+void zero_mean_float(const cv::Mat& grey, cv::Mat& out) {
+    CV_Assert(grey.type() == CV_8UC1 && out.type() == CV_32FC1 && out.size() == grey.size());
+    std::int64_t sum = 0;
+    for (int y = 0; y < grey.rows; ++y) {
+        const uchar* g = grey.ptr<uchar>(y);
+        int x = 0;
+#if defined(__SSE2__)
+        __m128i acc = _mm_setzero_si128();
+        for (; x + 16 <= grey.cols; x += 16)
+            acc = _mm_add_epi64(acc, _mm_sad_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(g + x)),
+                                                  _mm_setzero_si128()));
+        sum += _mm_cvtsi128_si64(acc) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(acc, acc));
+#endif
+        for (; x < grey.cols; ++x) sum += g[x];
+    }
+    const double n = double(grey.total());
+    const float mean = float(double(sum) * (1.0 / n));
+    for (int y = 0; y < grey.rows; ++y) {
+        const uchar* g = grey.ptr<uchar>(y);
+        float* o = out.ptr<float>(y);
+        int x = 0;
+#if defined(__SSE2__)
+        const __m128 m = _mm_set1_ps(mean);
+        const __m128i zero = _mm_setzero_si128();
+        for (; x + 8 <= grey.cols; x += 8) {
+            const __m128i v16 =
+                _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(g + x)), zero);
+            _mm_storeu_ps(o + x, _mm_sub_ps(_mm_cvtepi32_ps(_mm_unpacklo_epi16(v16, zero)), m));
+            _mm_storeu_ps(o + x + 4, _mm_sub_ps(_mm_cvtepi32_ps(_mm_unpackhi_epi16(v16, zero)), m));
+        }
+#endif
+        for (; x < grey.cols; ++x) o[x] = float(g[x]) - mean;
+    }
+}
+
+}  // namespace border_probe_detail
 
 // The patches keep their sizes from frame to frame: so do their padded
 // buffers and windows. cv::phaseCorrelate zero-pads its inputs and the
@@ -238,14 +284,17 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         warp_affine_c1(prev_grey, warped, inv, r.tl(), cv::BORDER_CONSTANT, cv::Scalar(0));
         PatchScratch& p = scratch(r.size());
         cv::Mat a = p.a(cv::Rect({0, 0}, r.size())), b = p.b(cv::Rect({0, 0}, r.size()));
-        warped.convertTo(a, CV_32F);
-        if (holes > 0) a.setTo(cv::mean(a, valid), valid == 0);
-        curr_grey(r).convertTo(b, CV_32F);
         // Zero mean: the window times a grey level of 170 is a bump that is
         // the same in both patches, a peak at zero shift that outweighs a
         // faint texture's.
-        a -= cv::mean(a)[0];
-        b -= cv::mean(b)[0];
+        if (holes > 0) {
+            warped.convertTo(a, CV_32F);
+            a.setTo(cv::mean(a, valid), valid == 0);
+            a -= cv::mean(a)[0];
+        } else {
+            border_probe_detail::zero_mean_float(warped, a);
+        }
+        border_probe_detail::zero_mean_float(curr_grey(r), b);
         double response = 0.0;
         // warped(p) ~ curr(p + s): the border moved by s more than the
         // estimate says. (phaseCorrelate windows p.a and p.b in place; the

@@ -22,6 +22,13 @@
 
 namespace disstab {
 
+namespace border_probe_detail {
+/// An 8-bit patch as float, less its mean: the same floats as
+/// `grey.convertTo(out, CV_32F); out -= cv::mean(out)[0];` (out: CV_32F,
+/// the patch's size, e.g. a view).
+void zero_mean_float(const cv::Mat& grey, cv::Mat& out);
+}  // namespace border_probe_detail
+
 /// What the border said about an estimate.
 struct BorderVerdict {
     bool has_say = false;      ///< enough patches agreed on one residual motion

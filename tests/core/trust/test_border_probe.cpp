@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -178,5 +179,27 @@ TEST(BorderProbe, ComplexToRealInverseReadsHalfTheColumns) {
                 spectrum.at<cv::Vec2f>(y, x) = {float(rng.uniform(-1e3, 1e3)), 7.0f};
         cv::idft(spectrum, half, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
         EXPECT_EQ(cv::norm(full, half, cv::NORM_INF), 0.0) << size;
+    }
+}
+
+// The ring's patches are made zero-mean floats in one pass: the same floats
+// as convertTo, cv::mean and -=, on random patches of the ring's sizes
+// (views into a larger frame, as the ring's are) and odd ones.
+TEST(BorderProbe, ZeroMeanFloatIsConvertMeanSubtract) {
+    cv::RNG rng(11);
+    cv::Mat frame(240, 320, CV_8U), scratch(200, 200, CV_32F);
+    for (int trial = 0; trial < 200; ++trial) {
+        const int w = trial < 100 ? (trial % 2 ? 159 : 24) : rng.uniform(1, 200);
+        const int h = trial < 100 ? (trial % 2 ? 24 : 95) : rng.uniform(1, 200);
+        const int lo = rng.uniform(0, 200), hi = rng.uniform(lo + 1, 256);
+        rng.fill(frame, cv::RNG::UNIFORM, lo, hi);
+        const cv::Mat grey = frame(cv::Rect(rng.uniform(0, 320 - w + 1), rng.uniform(0, 240 - h + 1), w, h));
+        cv::Mat expected;
+        grey.convertTo(expected, CV_32F);
+        expected -= cv::mean(expected)[0];
+        cv::Mat out = scratch(cv::Rect(0, 0, w, h));
+        border_probe_detail::zero_mean_float(grey, out);
+        ASSERT_EQ(cv::norm(expected, out, cv::NORM_INF), 0.0) << w << "x" << h;
+        ASSERT_EQ(std::memcmp(expected.ptr<float>(h - 1), out.ptr<float>(h - 1), w * sizeof(float)), 0);
     }
 }
