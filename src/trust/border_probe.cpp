@@ -277,8 +277,14 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         --open;  // this one is decided now
         const cv::Rect& r = patches[i];
         cv::Mat valid = valid_(cv::Rect({0, 0}, r.size()));
-        coverage_c1(size, valid, inv, r.tl());
-        const int holes = r.area() - cv::countNonZero(valid);
+        // Holes only near the frame's edges after a large motion: where
+        // the patch's corners land inside, there are none (the mask is
+        // needed only for holes).
+        int holes = 0;
+        if (!covers_region(size, inv, r)) {
+            coverage_c1(size, valid, inv, r.tl());
+            holes = r.area() - cv::countNonZero(valid);
+        }
         if (holes * 2 > r.area()) continue;
         cv::Mat warped = warped_(cv::Rect({0, 0}, r.size()));
         warp_affine_c1(prev_grey, warped, inv, r.tl(), cv::BORDER_CONSTANT, cv::Scalar(0));

@@ -395,6 +395,26 @@ void coverage_c1(cv::Size src_size, cv::Mat& dst, const cv::Matx23d& map, cv::Po
     }
 }
 
+bool covers_region(cv::Size src_size, const cv::Matx23d& map, const cv::Rect& region) {
+    if (region.width <= 0 || region.height <= 0) return true;
+    // The nearest source pixel of (x, y) is floor(u + 1/2) for
+    // u = M00 x + M01 y + M02 (and likewise v), to within 1/1024 px: inside
+    // for u in [0.01, W - 1.01]. u is affine, so over the region it is
+    // extreme at the corners.
+    const double margin = 0.01;
+    const double xs[2] = {double(region.x), double(region.x + region.width - 1)};
+    const double ys[2] = {double(region.y), double(region.y + region.height - 1)};
+    for (double x : xs)
+        for (double y : ys) {
+            const double u = map(0, 0) * x + map(0, 1) * y + map(0, 2);
+            const double v = map(1, 0) * x + map(1, 1) * y + map(1, 2);
+            if (!(u >= margin && u <= src_size.width - 1 - margin && v >= margin &&
+                  v <= src_size.height - 1 - margin))
+                return false;
+        }
+    return true;
+}
+
 namespace {
 
 DISSTAB_AVX2_CLONES

@@ -31,6 +31,13 @@ void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, cv
 /// all-255 plane of src_size gives 255, 0 where it gives the border.
 void coverage_c1(cv::Size src_size, cv::Mat& dst, const cv::Matx23d& map, cv::Point origin);
 
+/// True when coverage_c1 would give 255 at every pixel of `region` (output
+/// coordinates): its four corners map at least 0.01 px inside the source,
+/// which the fixed-point rounding (under 1/1024 px) cannot undo; false
+/// says nothing (then coverage_c1 tells). Four points instead of a pass
+/// over the region.
+bool covers_region(cv::Size src_size, const cv::Matx23d& map, const cv::Rect& region);
+
 /// dst = src shrunk by an integer factor k >= 3 (src exactly k x size),
 /// bit-identical to cv::resize(INTER_AREA), whose scalar path it replaces
 /// (about 5x fewer instructions at 1920x1080 -> 480x270). Returns false

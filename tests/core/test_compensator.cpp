@@ -164,6 +164,40 @@ TEST(Compensator, AffineC1RegionIsTheWholeWarpsPixels) {
     }
 }
 
+// covers_region() says a region has no holes only where coverage_c1 finds
+// none: maps of the ring's kind (small rotations, shifts around the
+// half-pixel steps where the nearest source pixel changes) and large ones,
+// regions along the edges and anywhere.
+TEST(Compensator, CoversRegionOnlyWhereCoverageHasNoHoles) {
+    cv::RNG rng(29);
+    const cv::Size size(320, 240);
+    int said_covered = 0, covered = 0;
+    for (int trial = 0; trial < 4000; ++trial) {
+        const double a = trial % 2 ? rng.uniform(-0.01, 0.01) : rng.uniform(-0.2, 0.2);
+        const double step = 0.5 * rng.uniform(-6, 7);  // half-pixel steps
+        const double tx = trial % 3 ? step + rng.uniform(-0.002, 0.002) : rng.uniform(-20.0, 20.0);
+        const double ty = trial % 5 ? -step + rng.uniform(-0.002, 0.002) : rng.uniform(-20.0, 20.0);
+        const double cx = 0.5 * (size.width - 1), cy = 0.5 * (size.height - 1);
+        const cv::Matx23d inv(std::cos(a), -std::sin(a),
+                              cx - std::cos(a) * cx + std::sin(a) * cy + tx, std::sin(a),
+                              std::cos(a), cy - std::sin(a) * cx - std::cos(a) * cy + ty);
+        const int w = rng.uniform(1, 160), h = rng.uniform(1, 120);
+        const int x = trial % 4 == 0 ? 0 : trial % 4 == 1 ? size.width - w : rng.uniform(0, size.width - w + 1);
+        const int y = trial % 7 == 0 ? 1 : rng.uniform(0, size.height - h + 1);
+        const cv::Rect r(x, y, w, h);
+        cv::Mat cover(r.size(), CV_8UC1);
+        coverage_c1(size, cover, inv, r.tl());
+        const bool full = cv::countNonZero(cover) == r.area();
+        covered += full;
+        if (covers_region(size, inv, r)) {
+            ++said_covered;
+            ASSERT_TRUE(full) << "trial " << trial << " region " << r;
+        }
+    }
+    // It finds most of them (it is meant to save the pass over the region).
+    EXPECT_GT(said_covered, covered * 9 / 10);
+}
+
 // The analysis downscale (1080p -> 480x270 is x4) gives cv::resize's pixels.
 TEST(Compensator, AreaDownscaleIsBitIdenticalToResize) {
     cv::RNG rng(3);
