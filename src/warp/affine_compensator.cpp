@@ -1,8 +1,10 @@
 #include "warp/affine_compensator.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #if defined(__GNUC__) && defined(__x86_64__)
@@ -192,12 +194,13 @@ private:
 class AffineC1Body final : public cv::ParallelLoopBody {
 public:
     AffineC1Body(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& m, int mode,
-                 const cv::Scalar& border, const int* adelta, const int* bdelta, int first_row)
+                 const cv::Scalar& border, const int* adelta, const int* bdelta, cv::Point origin)
         : src_(src),
           dst_(dst),
           m_(m),
           mode_(mode),
-          first_row_(first_row),
+          first_col_(origin.x),
+          first_row_(origin.y),
           adelta_(adelta),
           bdelta_(bdelta) {
         for (int k = 0; k < 4; ++k) cval_[k] = cv::saturate_cast<uchar>(border[k]);
@@ -211,7 +214,7 @@ public:
             uchar* out = dst_.ptr<uchar>(y);
             int x = 0;
 #if defined(__GNUC__) && defined(__x86_64__)
-            if (__builtin_cpu_supports("avx2")) x = row_avx2(x0, y0, out);
+            if (__builtin_cpu_supports("avx2")) x = row_avx2(x0, y0, inner_columns(yo), out);
 #endif
             for (; x < dst_.cols; ++x) pixel(x0, y0, x, out);
         }
@@ -233,11 +236,44 @@ private:
         }
     }
 
+    // The columns [first, last] of output row yo whose taps are all inside
+    // by the test of row_avx2 (inside, and safe to read 4 bytes), found on
+    // the exact affine map: the source column of x is floor(u(x) + 1/64)
+    // for u = M00 x + M01 y + M02, to within 1/1024 px (cv::warpAffine's
+    // fixed point), so u in [0.05, W - 3.05] and v in [0.05, H - 1.05]
+    // pass it; one column less at each end for the rounding of this
+    // solution. There the blocks need no test.
+    std::pair<int, int> inner_columns(int yo) const {
+        double lo = 0.0, hi = double(dst_.cols - 1);
+        const auto limit = [&](double a, double c, double min_v, double max_v) {
+            // min_v <= a x + c <= max_v
+            if (a == 0.0) {
+                if (!(c >= min_v && c <= max_v)) hi = -1.0;
+                return;
+            }
+            double x_min = (min_v - c) / a, x_max = (max_v - c) / a;
+            if (!std::isfinite(x_min) || !std::isfinite(x_max)) {
+                hi = -1.0;  // no test skipped
+                return;
+            }
+            if (a < 0) std::swap(x_min, x_max);
+            lo = std::max(lo, x_min);
+            hi = std::min(hi, x_max);
+        };
+        const double x_off = double(first_col_);
+        limit(m_(0, 0), m_(0, 0) * x_off + m_(0, 1) * yo + m_(0, 2), 0.05, src_.cols - 3.05);
+        limit(m_(1, 0), m_(1, 0) * x_off + m_(1, 1) * yo + m_(1, 2), 0.05, src_.rows - 1.05);
+        if (!(lo <= hi)) return {1, 0};
+        return {int(std::ceil(lo)) + 1, int(std::floor(hi)) - 1};
+    }
+
 #if defined(__GNUC__) && defined(__x86_64__)
     // Blocks of 8 pixels whose taps are all inside; returns where it stopped
     // (the caller finishes the row, and does the blocks it skipped...
     // it skips none: a block with an edge pixel is done pixel by pixel).
-    __attribute__((target("avx2"))) int row_avx2(int x0, int y0, uchar* out) const {
+    // Blocks within `inner` (inner_columns) skip the test.
+    __attribute__((target("avx2"))) int row_avx2(int x0, int y0, std::pair<int, int> inner,
+                                                 uchar* out) const {
         const int w = dst_.cols;
         const int sw = src_.cols, sh = src_.rows;
         const std::ptrdiff_t step = std::ptrdiff_t(src_.step[0]);
@@ -247,7 +283,10 @@ private:
         const __m256i vx0 = _mm256_set1_epi32(x0), vy0 = _mm256_set1_epi32(y0);
         const __m256i m31 = _mm256_set1_epi32(31), c32 = _mm256_set1_epi32(32),
                       c512 = _mm256_set1_epi32(512);
-        const __m256i ff = _mm256_set1_epi32(0xff), ff00 = _mm256_set1_epi32(0xff00);
+        // a lane's bytes 0 and 1 (the taps at sx and sx + 1) as two 16-bit words
+        const __m256i spread =
+            _mm256_setr_epi8(0, -1, 1, -1, 4, -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1, 0, -1, 1, -1,
+                             4, -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1);
         const __m256i minus1 = _mm256_set1_epi32(-1);
         const __m256i xmax = _mm256_set1_epi32(sw - 1), ymax = _mm256_set1_epi32(sh - 1);
         // a 32-bit load at (sx, sy + 1) reads sx + 3: past the plane's last byte only on its last row
@@ -267,15 +306,18 @@ private:
                                  _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bdelta_ + x))),
                 5);
             const __m256i sx = _mm256_srai_epi32(X, 5), sy = _mm256_srai_epi32(Y, 5);
-            // inside: -1 < sx < sw - 1 and -1 < sy < sh - 1; safe: sx < sw - 3 or sy < sh - 2
-            const __m256i inside = _mm256_and_si256(
-                _mm256_and_si256(_mm256_cmpgt_epi32(sx, minus1), _mm256_cmpgt_epi32(xmax, sx)),
-                _mm256_and_si256(_mm256_cmpgt_epi32(sy, minus1), _mm256_cmpgt_epi32(ymax, sy)));
-            const __m256i safe =
-                _mm256_or_si256(_mm256_cmpgt_epi32(xsafe, sx), _mm256_cmpgt_epi32(ysafe, sy));
-            if (_mm256_movemask_epi8(_mm256_and_si256(inside, safe)) != -1) {
-                for (int k = x; k < x + 8; ++k) pixel(x0, y0, k, out);
-                continue;
+            if (x < inner.first || x + 7 > inner.second) {
+                // inside: -1 < sx < sw - 1 and -1 < sy < sh - 1; safe: sx < sw - 3 or sy < sh - 2
+                const __m256i inside = _mm256_and_si256(
+                    _mm256_and_si256(_mm256_cmpgt_epi32(sx, minus1), _mm256_cmpgt_epi32(xmax, sx)),
+                    _mm256_and_si256(_mm256_cmpgt_epi32(sy, minus1),
+                                     _mm256_cmpgt_epi32(ymax, sy)));
+                const __m256i safe =
+                    _mm256_or_si256(_mm256_cmpgt_epi32(xsafe, sx), _mm256_cmpgt_epi32(ysafe, sy));
+                if (_mm256_movemask_epi8(_mm256_and_si256(inside, safe)) != -1) {
+                    for (int k = x; k < x + 8; ++k) pixel(x0, y0, k, out);
+                    continue;
+                }
             }
             const __m256i fx = _mm256_and_si256(X, m31), fy = _mm256_and_si256(Y, m31);
             const __m256i off = _mm256_add_epi32(_mm256_mullo_epi32(sy, vstep), sx);
@@ -285,10 +327,8 @@ private:
             // (a, b) and (c, d) as 16-bit pairs, times (32 - fx, fx) pairwise
             const __m256i wx =
                 _mm256_or_si256(_mm256_sub_epi32(c32, fx), _mm256_slli_epi32(fx, 16));
-            const __m256i ab = _mm256_or_si256(_mm256_and_si256(g0, ff),
-                                               _mm256_slli_epi32(_mm256_and_si256(g0, ff00), 8));
-            const __m256i cd = _mm256_or_si256(_mm256_and_si256(g1, ff),
-                                               _mm256_slli_epi32(_mm256_and_si256(g1, ff00), 8));
+            const __m256i ab = _mm256_shuffle_epi8(g0, spread);
+            const __m256i cd = _mm256_shuffle_epi8(g1, spread);
             const __m256i h0 = _mm256_madd_epi16(ab, wx),
                           h1 = _mm256_madd_epi16(cd, wx);  // <= 8160
             const __m256i wy =
@@ -310,7 +350,7 @@ private:
     cv::Mat& dst_;
     cv::Matx23d m_;
     int mode_;
-    int first_row_;
+    int first_col_, first_row_;  // the region's origin in the output frame
     const int *adelta_, *bdelta_;
     uchar cval_[4];
 };
@@ -360,7 +400,7 @@ void warp_affine_c1(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& map, cv
     CV_Assert(src.type() == CV_8UC1 && dst.type() == CV_8UC1 && src.data != dst.data);
     int* adelta = column_deltas(map, origin, dst.cols);
     int* bdelta = adelta + dst.cols;
-    const AffineC1Body body(src, dst, map, border_mode, border, adelta, bdelta, origin.y);
+    const AffineC1Body body(src, dst, map, border_mode, border, adelta, bdelta, origin);
     parallel_for(cv::Range(0, dst.rows), body, std::max(1, dst.rows / 32));
 }
 
