@@ -94,7 +94,8 @@ void AnisotropyEstimator::detect_corners(const cv::Mat& norm) {
 // for in the previous frame over the same window, must lead back to the
 // corner; a match that another place of the previous frame explains better
 // is dropped.
-void AnisotropyEstimator::match(const cv::Mat& norm_prev, const cv::Mat& norm_curr) {
+void AnisotropyEstimator::match(const cv::Mat& norm_prev, const cv::Mat& norm_curr,
+                                cv::Point offset) {
     vectors_.clear();
     const int half = options_.window_px / 2;
     const int radius = options_.search_px / 2;
@@ -105,10 +106,11 @@ void AnisotropyEstimator::match(const cv::Mat& norm_prev, const cv::Mat& norm_cu
     // matched corner went (the camera moves all corners alike), backward the
     // corner itself: the bound is then tight from the start and most sums
     // stop after a row or two. That only makes the search cheaper.
-    cv::Point last_flow(0, 0);
+    cv::Point last_flow = offset;
     for (const cv::Point& p : corners_) {
         const cv::Mat templ = norm_prev(cv::Rect(cv::Point(p.x - half, p.y - half), patch));
-        const PatchMatch fwd = match_patch_best(norm_curr, templ, p, radius, p + last_flow);
+        const PatchMatch fwd =
+            match_patch_best(norm_curr, templ, p + offset, radius, p + last_flow);
         if (!fwd.ok) continue;
         const cv::Point2d q = fwd.position;
         const cv::Point qi(int(std::lround(q.x)), int(std::lround(q.y)));
@@ -116,7 +118,7 @@ void AnisotropyEstimator::match(const cv::Mat& norm_prev, const cv::Mat& norm_cu
             qi.y + half >= norm_curr.rows)
             continue;
         const cv::Mat back_templ = norm_curr(cv::Rect(cv::Point(qi.x - half, qi.y - half), patch));
-        const PatchMatch back = match_patch_best(norm_prev, back_templ, qi, radius, p);
+        const PatchMatch back = match_patch_best(norm_prev, back_templ, qi - offset, radius, p);
         if (!back.ok) continue;
         // From the rounded qi the way back ends at p moved by the rounding.
         const cv::Point2d miss = back.position - (cv::Point2d(p) + cv::Point2d(qi) - q);
@@ -202,6 +204,28 @@ MotionEstimate AnisotropyEstimator::estimate(const cv::Mat& prev_grey, const cv:
     const int detected = int(corners_.size());
     if (detected < options_.min_support) return result;
     match(norm_prev_, norm_curr_);
+    // Ours: a motion of half the search radius or more leaves the corners
+    // that moved further than the radius out of reach (extreme shake at
+    // 10 fps: 22 analysis px in one frame, at the edge of the 41x41 window;
+    // bench/compare extreme-shake seed 3 frame 37 matched 45 of 200 corners,
+    // confidence 0.165, 0.118 after the consistency check, just above the
+    // 0.1 where a frame is held). Both searches again, moved by the median
+    // of the first's vectors: the rest come in reach (176 of 200 there).
+    // Kept only where more corners match, so a frame the first search
+    // served as well is estimated as before.
+    if (int(vectors_.size()) >= options_.min_support) {
+        std::vector<double> u(vectors_.size()), v(vectors_.size());
+        for (std::size_t i = 0; i < vectors_.size(); ++i) {
+            u[i] = vectors_.flows[i].x;
+            v[i] = vectors_.flows[i].y;
+        }
+        const cv::Point offset(int(std::lround(median_of(u))), int(std::lround(median_of(v))));
+        if (std::hypot(offset.x, offset.y) >= 0.5 * (options_.search_px / 2)) {
+            std::swap(first_vectors_, vectors_);
+            match(norm_prev_, norm_curr_, offset);
+            if (vectors_.size() <= first_vectors_.size()) std::swap(first_vectors_, vectors_);
+        }
+    }
     const int n = int(vectors_.size());
     if (n < options_.min_support) return result;
 

@@ -43,7 +43,10 @@ private:
     /// Zero mean, unit standard deviation, CV_32F; false for a flat frame.
     bool normalise(const cv::Mat& grey, cv::Mat& out) const;
     void detect_corners(const cv::Mat& norm);
-    void match(const cv::Mat& norm_prev, const cv::Mat& norm_curr);
+    /// Mutual-consent matches of corners_ into vectors_: each corner searched
+    /// in a window centred on it moved by `offset`, and matched back in one
+    /// centred on the match moved back by it.
+    void match(const cv::Mat& norm_prev, const cv::Mat& norm_curr, cv::Point offset = {});
     /// The deck's estimate from vectors_: median translation, pivot angle.
     RigidTransform median_and_pivot(cv::Size size);
 
@@ -53,7 +56,7 @@ private:
     StructureTensor tensor_;
     std::vector<CornerCandidate> candidates_;
     std::vector<cv::Point> corners_;
-    Correspondences vectors_;
+    Correspondences vectors_, first_vectors_;
     RigidTransform deck_motion_;
     int last_pivot_ = -1;
 };

@@ -125,7 +125,10 @@ TEST(Anisotropy, CornersAreSpreadAndBounded) {
     expect_corners_apart(c, o.min_distance_px);
 }
 
-// The deck's search window: +-20 analysis pixels are reached, further is not.
+// The deck's search window: +-20 analysis pixels are reached; a motion
+// well beyond, where no corner is in reach of the first search, is not (a
+// little beyond, 26 px, the corners matched at the window's edge move the
+// second search, which finds it: SearchMovedByTheMedianAfterALargeMotion).
 TEST(Anisotropy, SearchWindowIsTheDecks41x41) {
     synth::SyntheticScene scene({320, 240}, 14);
     AnisotropyEstimator est({});
@@ -134,6 +137,29 @@ TEST(Anisotropy, SearchWindowIsTheDecks41x41) {
     ASSERT_TRUE(near.ok);
     EXPECT_NEAR(near.motion.dx_px, 17.0, 0.05);
     EXPECT_NEAR(near.motion.dy_px, -12.0, 0.05);
-    const MotionEstimate far = est.estimate(a, scene.render({26.0, 0.0, 0.0}, 1));
-    EXPECT_TRUE(!far.ok || std::abs(far.motion.dx_px - 26.0) > 1.0);
+    const MotionEstimate far = est.estimate(a, scene.render({35.0, 0.0, 0.0}, 1));
+    EXPECT_TRUE(!far.ok || std::abs(far.motion.dx_px - 35.0) > 1.0);
+}
+
+// A motion of half the radius and more: the corners that moved beyond the
+// radius are out of the first search's reach (extreme shake at 10 fps,
+// bench/compare extreme-shake seed 3 frame 37: 22 analysis px, 45 of 200
+// corners matched), and both searches are done again moved by the median
+// of what matched. Here a 21 px motion with a rotation that carries the
+// corners on the far side past 20 px.
+TEST(Anisotropy, SearchMovedByTheMedianAfterALargeMotion) {
+    synth::SyntheticScene scene({320, 240}, 14);
+    for (const RigidTransform& pose1 : {RigidTransform{6.0, 20.0, rad_from_deg(2.5)},
+                                        RigidTransform{-19.0, -8.0, rad_from_deg(-2.5)}}) {
+        const RigidTransform pose0{0, 0, 0};
+        const RigidTransform truth = synth::motion_between(pose0, pose1);
+        AnisotropyEstimator est({});
+        const MotionEstimate e = est.estimate(scene.render(pose0, 0), scene.render(pose1, 1));
+        ASSERT_TRUE(e.ok);
+        print_errors(e, truth);
+        EXPECT_NEAR(e.motion.dx_px, truth.dx_px, 0.1);
+        EXPECT_NEAR(e.motion.dy_px, truth.dy_px, 0.1);
+        EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.05);
+        EXPECT_GT(e.confidence, 0.7);
+    }
 }
