@@ -191,6 +191,39 @@ private:
 // OpenCV builds a coordinate map per block and remaps it, one pixel at a
 // time; here eight pixels go at once, their taps fetched with two AVX2
 // gathers. I420's three planes, NV12's luma and GRAY8 take this path.
+#if defined(__GNUC__) && defined(__x86_64__)
+// Eight pixels of AffineC1Body's row whose taps are all inside (the caller
+// has made sure), as 32-bit values 0..255: cv::warpAffine's fixed-point
+// coordinates and weights, the taps fetched with two gathers.
+__attribute__((target("avx2"), always_inline)) inline __m256i bilinear8_avx2(
+    const uchar* base, std::ptrdiff_t step, const int* adelta, const int* bdelta, __m256i vx0,
+    __m256i vy0) {
+    const __m256i m31 = _mm256_set1_epi32(31), c32 = _mm256_set1_epi32(32),
+                  c512 = _mm256_set1_epi32(512);
+    // a lane's bytes 0 and 1 (the taps at sx and sx + 1) as two 16-bit words
+    const __m256i spread =
+        _mm256_setr_epi8(0, -1, 1, -1, 4, -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1, 0, -1, 1, -1, 4,
+                         -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1);
+    const __m256i X = _mm256_srai_epi32(
+        _mm256_add_epi32(vx0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(adelta))), 5);
+    const __m256i Y = _mm256_srai_epi32(
+        _mm256_add_epi32(vy0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bdelta))), 5);
+    const __m256i sx = _mm256_srai_epi32(X, 5), sy = _mm256_srai_epi32(Y, 5);
+    const __m256i fx = _mm256_and_si256(X, m31), fy = _mm256_and_si256(Y, m31);
+    const __m256i off = _mm256_add_epi32(_mm256_mullo_epi32(sy, _mm256_set1_epi32(int(step))), sx);
+    const __m256i g0 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base), off, 1);
+    const __m256i g1 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + step), off, 1);
+    // (a, b) and (c, d) as 16-bit pairs, times (32 - fx, fx) pairwise
+    const __m256i wx = _mm256_or_si256(_mm256_sub_epi32(c32, fx), _mm256_slli_epi32(fx, 16));
+    const __m256i ab = _mm256_shuffle_epi8(g0, spread);
+    const __m256i cd = _mm256_shuffle_epi8(g1, spread);
+    const __m256i h0 = _mm256_madd_epi16(ab, wx), h1 = _mm256_madd_epi16(cd, wx);  // <= 8160
+    const __m256i wy = _mm256_or_si256(_mm256_sub_epi32(c32, fy), _mm256_slli_epi32(fy, 16));
+    const __m256i v = _mm256_madd_epi16(_mm256_or_si256(h0, _mm256_slli_epi32(h1, 16)), wy);
+    return _mm256_srli_epi32(_mm256_add_epi32(v, c512), 10);
+}
+#endif
+
 class AffineC1Body final : public cv::ParallelLoopBody {
 public:
     AffineC1Body(const cv::Mat& src, cv::Mat& dst, const cv::Matx23d& m, int mode,
@@ -281,32 +314,40 @@ private:
             return 0;  // 32-bit gather offsets
         const uchar* base = src_.ptr<uchar>(0);
         const __m256i vx0 = _mm256_set1_epi32(x0), vy0 = _mm256_set1_epi32(y0);
-        const __m256i m31 = _mm256_set1_epi32(31), c32 = _mm256_set1_epi32(32),
-                      c512 = _mm256_set1_epi32(512);
-        // a lane's bytes 0 and 1 (the taps at sx and sx + 1) as two 16-bit words
-        const __m256i spread =
-            _mm256_setr_epi8(0, -1, 1, -1, 4, -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1, 0, -1, 1, -1,
-                             4, -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1);
         const __m256i minus1 = _mm256_set1_epi32(-1);
         const __m256i xmax = _mm256_set1_epi32(sw - 1), ymax = _mm256_set1_epi32(sh - 1);
         // a 32-bit load at (sx, sy + 1) reads sx + 3: past the plane's last byte only on its last row
         const __m256i xsafe = _mm256_set1_epi32(sw - 3), ysafe = _mm256_set1_epi32(sh - 2);
-        const __m256i vstep = _mm256_set1_epi32(int(step));
         const __m256i pick =
             _mm256_setr_epi8(0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 4, 8,
                              12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
         int x = 0;
         for (; x + 8 <= w; x += 8) {
-            const __m256i X = _mm256_srai_epi32(
-                _mm256_add_epi32(vx0,
-                                 _mm256_loadu_si256(reinterpret_cast<const __m256i*>(adelta_ + x))),
-                5);
-            const __m256i Y = _mm256_srai_epi32(
-                _mm256_add_epi32(vy0,
-                                 _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bdelta_ + x))),
-                5);
-            const __m256i sx = _mm256_srai_epi32(X, 5), sy = _mm256_srai_epi32(Y, 5);
+            if (x + 16 <= w && x >= inner.first && x + 15 <= inner.second) {
+                // Two blocks inside: packed to sixteen bytes, one store.
+                const __m256i v0 = bilinear8_avx2(base, step, adelta_ + x, bdelta_ + x, vx0, vy0);
+                const __m256i v1 =
+                    bilinear8_avx2(base, step, adelta_ + x + 8, bdelta_ + x + 8, vx0, vy0);
+                // 16-bit words: v0[0..3] v1[0..3] | v0[4..7] v1[4..7] -> in order
+                const __m256i w16 = _mm256_permute4x64_epi64(_mm256_packus_epi32(v0, v1),
+                                                             _MM_SHUFFLE(3, 1, 2, 0));
+                // bytes: v0 twice | v1 twice -> v0 v1 in the low half
+                const __m256i b8 = _mm256_permute4x64_epi64(_mm256_packus_epi16(w16, w16),
+                                                            _MM_SHUFFLE(3, 1, 2, 0));
+                _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), _mm256_castsi256_si128(b8));
+                x += 8;
+                continue;
+            }
             if (x < inner.first || x + 7 > inner.second) {
+                const __m256i X = _mm256_srai_epi32(
+                    _mm256_add_epi32(
+                        vx0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(adelta_ + x))),
+                    5);
+                const __m256i Y = _mm256_srai_epi32(
+                    _mm256_add_epi32(
+                        vy0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bdelta_ + x))),
+                    5);
+                const __m256i sx = _mm256_srai_epi32(X, 5), sy = _mm256_srai_epi32(Y, 5);
                 // inside: -1 < sx < sw - 1 and -1 < sy < sh - 1; safe: sx < sw - 3 or sy < sh - 2
                 const __m256i inside = _mm256_and_si256(
                     _mm256_and_si256(_mm256_cmpgt_epi32(sx, minus1), _mm256_cmpgt_epi32(xmax, sx)),
@@ -319,23 +360,8 @@ private:
                     continue;
                 }
             }
-            const __m256i fx = _mm256_and_si256(X, m31), fy = _mm256_and_si256(Y, m31);
-            const __m256i off = _mm256_add_epi32(_mm256_mullo_epi32(sy, vstep), sx);
-            const __m256i g0 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base), off, 1);
-            const __m256i g1 =
-                _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + step), off, 1);
-            // (a, b) and (c, d) as 16-bit pairs, times (32 - fx, fx) pairwise
-            const __m256i wx =
-                _mm256_or_si256(_mm256_sub_epi32(c32, fx), _mm256_slli_epi32(fx, 16));
-            const __m256i ab = _mm256_shuffle_epi8(g0, spread);
-            const __m256i cd = _mm256_shuffle_epi8(g1, spread);
-            const __m256i h0 = _mm256_madd_epi16(ab, wx),
-                          h1 = _mm256_madd_epi16(cd, wx);  // <= 8160
-            const __m256i wy =
-                _mm256_or_si256(_mm256_sub_epi32(c32, fy), _mm256_slli_epi32(fy, 16));
-            const __m256i v = _mm256_madd_epi16(_mm256_or_si256(h0, _mm256_slli_epi32(h1, 16)), wy);
-            const __m256i r =
-                _mm256_shuffle_epi8(_mm256_srli_epi32(_mm256_add_epi32(v, c512), 10), pick);
+            const __m256i r = _mm256_shuffle_epi8(
+                bilinear8_avx2(base, step, adelta_ + x, bdelta_ + x, vx0, vy0), pick);
             const std::uint32_t lo = std::uint32_t(_mm_cvtsi128_si32(_mm256_castsi256_si128(r)));
             const std::uint32_t hi =
                 std::uint32_t(_mm_cvtsi128_si32(_mm256_extracti128_si256(r, 1)));
