@@ -380,6 +380,10 @@ struct PlannerOptions {
     /// across it rather than planning a path through it (window_plan.cpp).
     int fast_move_jump_frames = 2;
     double causal_offset_fade_frames = 30.0;
+    /// The causal gimbal's fast moves include their ramps: a motion that
+    /// passes the ramp's test is fast after a fast one, and also when it and
+    /// the motion before it together pass the full test (causal_gimbal.cpp).
+    bool causal_fast_move_ramps = true;
     double fast_move_follow_scale = 30.0;
     /// transform-input-mode=resmooth: the frames of the recording each plan looks ahead.
     int recorded_horizon_frames = 90;

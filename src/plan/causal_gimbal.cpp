@@ -31,6 +31,7 @@ void CausalGimbal::retune(const StabilizerConfig& config) {
 void CausalGimbal::reset() {
     recent_.clear();
     fast_.clear();
+    before_last_.reset();
     next_ = 0;
     ready_.clear();
     offset_ = {};
@@ -52,7 +53,28 @@ void CausalGimbal::push(const RigidTransform& raw_path) {
     // frame is held, and the average restarts from this frame.
     const double margin =
         budget_.limited ? std::min(budget_.margin_x_px, budget_.margin_y_px) : HUGE_VAL;
-    const bool fast = have_previous && is_fast_move(motion, typical_motion_px_, margin, options_);
+    bool fast = have_previous && is_fast_move(motion, typical_motion_px_, margin, options_);
+    // A fast move goes on while its motions pass the ramp's test (a whip
+    // pan's 20-26 px a frame straddle the full test's 6 x 3.4), and one that
+    // builds up over two frames (a whip's 6 then 20 px) is fast once the two
+    // motions together pass the test, the second at least a ramp's. Both
+    // only where the two motions' translations go the same way (together at
+    // least kAligned of their sum): a whip's do, where the shaky estimates
+    // of a blurred jolt swing back and forth (picture_frame_indoor's 12, 14
+    // and 17 px, at 0.8 of their sums).
+    if (have_previous && !fast && options_.causal_fast_move_ramps && before_last_ &&
+        is_fast_move_ramp(motion, typical_motion_px_, margin, options_)) {
+        constexpr double kAligned = 0.9;
+        const RigidTransform& before = *before_last_;
+        const RigidTransform previous_step = compose(recent_.back(), inverse(before));
+        const RigidTransform step = compose(raw_path, inverse(recent_.back()));
+        const double together =
+            std::hypot(previous_step.dx_px + step.dx_px, previous_step.dy_px + step.dy_px);
+        if (together >= kAligned * (std::hypot(previous_step.dx_px, previous_step.dy_px) +
+                                    std::hypot(step.dx_px, step.dy_px)))
+            fast = fast_.back() || is_fast_move(corner_motion_px(before, raw_path, half_diagonal),
+                                                typical_motion_px_, margin, options_);
+    }
     if (have_previous && !fast) {
         // The typical motion: the median of the last 30 motions that were not fast.
         motions_.push_back(motion);
@@ -62,6 +84,8 @@ void CausalGimbal::push(const RigidTransform& raw_path) {
                          sorted_.end());
         typical_motion_px_ = sorted_[sorted_.size() / 2];
     }
+    before_last_.reset();
+    if (have_previous) before_last_ = recent_.back();
     recent_.push_back(raw_path);
     fast_.push_back(fast);
     if (recent_.size() - next_ > std::size_t(lookahead_)) commit_next();

@@ -19,7 +19,16 @@
 // then fades. No causal average can follow such a move: lagging, it hits
 // the budget's edge and the view jumps by the whole margin against the
 // intended one (whip-pan: 4.70 px true jitter, above the input's 2.88;
-// with the rule 1.49, and no other profile changes, seeds 1-8).
+// with the rule 1.49, and no other profile changes, seeds 1-8). A move that
+// builds up over two frames misses the test on both (a whip's 6 then 20 px
+// against 6 x 3.4): the gimbal absorbed them into its correction, up to the
+// budget's edge, and held that through the move, the view a whole margin
+// behind the intended one until the hold faded (whip-pan at 8 of seeds
+// 1-12: 3.3-3.9 px, the input's 3.1-3.5). So a motion that passes the
+// ramp's test (fast_move.hpp) is fast after a fast one, and where it and the
+// motion before it together pass the full test, both only where the two
+// motions go the same way: whip-pan 1.3-1.9 px at all twelve seeds, no other
+// profile changes.
 //
 // Measured on the true paths of every disstab-shake profile
 // (docs/smoothing.md): sigma 30 frames and trend_share 0.3 beat vid.stab's
@@ -65,6 +74,8 @@ private:
     /// look-ahead after it (newest last); whether each came as a fast move
     std::deque<RigidTransform> recent_;
     std::deque<bool> fast_;
+    /// the raw path of the frame before the newest (recent_ restarts at a fast move)
+    std::optional<RigidTransform> before_last_;
     std::size_t next_ = 0;  ///< index in recent_ of the next frame to output
     std::deque<RigidTransform> ready_;
     RigidTransform offset_;           ///< correction held from a fast move, fading

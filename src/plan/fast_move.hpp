@@ -35,9 +35,12 @@ bool is_fast_move(double motion_px, double typical_motion_px, double margin_px,
 /// over seeds 1-8 falls from 1.75 to 1.43 px at 15 frames of look-ahead,
 /// 1.42 to 0.99 at 30 and 1.29 to 0.86 two-pass, and no other profile
 /// changes (docs/smoothing.md). Only motions next to a fast move are
-/// tested, so a lone jolt is still smoothed. The causal gimbal does not use
-/// it: a ramp before the move is out before the move is seen, and holding
-/// the correction from before it cost real footage more than it gave.
+/// tested, so a lone jolt is still smoothed. The causal gimbal cannot pin a
+/// ramp before the move (it is out before the move is seen, and holding the
+/// correction from before it cost real footage more than it gave); it counts
+/// a ramp motion as fast after a fast one, and where it and the motion
+/// before it go the same way and together pass the full test
+/// (causal_gimbal.cpp).
 bool is_fast_move_ramp(double motion_px, double typical_motion_px, double margin_px,
                        const PlannerOptions& options);
 

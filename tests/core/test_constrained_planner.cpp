@@ -386,6 +386,40 @@ TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
     expect_same_without_fast_moves(profiles, n, plan, factor, 0.0, 0);
 }
 
+// A whip pan that builds up over two frames (6 then 20 px against a typical
+// 3.4: bench/smoother-tradeoff's whip-pan at 8 of seeds 1-12) misses the
+// fast-move test on both, and its 20-26 px a frame straddle the test; the
+// gimbal then absorbed the first frames into its correction, clamped at the
+// budget's edge, and held that correction through the move: the view stayed
+// a whole margin behind the intended one for the 30 frames of its fade, and
+// the true jitter was 0.33-1.06 of the input's (mean 2.72 px on these
+// twelve seeds). With the move's ramps counted
+// (after a fast motion, and where two motions in the same direction together
+// pass the test) it is 1.05-1.44 px, 0.31-0.43 of the input's, but for seed 4
+// (2.86 px, 0.85: its whip's first two motions, 3.5 and 17.5 px, miss the
+// two-frame test by half a pixel); mild and strong shake plan bit for bit as
+// without.
+TEST(CausalGimbal, FollowsTheRampsOfAFastMove) {
+    const FastMoveProfiles profiles = fast_move_profiles();
+    const int n = 240;
+    ASSERT_TRUE(PlannerOptions{}.causal_fast_move_ramps);
+    auto plan = [&](const std::vector<RigidTransform>& raw, double on) {
+        return plan_path(raw, 0, [&](PlannerOptions& o) { o.causal_fast_move_ramps = on != 0; });
+    };
+    double with = 0, without = 0;
+    for (unsigned seed = 1; seed <= 12; ++seed) {
+        synth::ShakeProfile whip = profiles.whip;
+        whip.seed = seed;
+        const auto j = whip_jitter(whip, n, plan, 1.0);
+        EXPECT_LT(j.with, 0.9 * j.input) << "seed " << seed;
+        EXPECT_LT(j.with, j.without + 0.05) << "seed " << seed;
+        with += j.with / 12;
+        without += j.without / 12;
+    }
+    EXPECT_LT(with, 0.6 * without) << with << " " << without;
+    expect_same_without_fast_moves(profiles, n, plan, 1.0, 0.0, 0);
+}
+
 // The window plan (15 and 30 frames of look-ahead, and the two-pass plan
 // over a recording) pins its path to the raw one on the frames of a fast
 // move (src/plan/fast_move.hpp): rounding a whip pan's start and end, it
