@@ -278,6 +278,8 @@ bool planner_option(PlannerOptions& o, const std::string& key, double v) {
         o.fast_move_budget_share = v;
     else if (key == "fast_move_follow_scale")
         o.fast_move_follow_scale = v;
+    else if (key == "causal_lag_margin_share")
+        o.causal_lag_margin_share = v;
     else if (key == "causal_fast_move_ramps")
         o.causal_fast_move_ramps = v != 0;
     else if (key == "causal_offset_fade_frames")

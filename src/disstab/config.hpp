@@ -363,6 +363,10 @@ struct PlannerOptions {
     /// sigma, frames, and the share of its lag the straight-line fit buys back.
     double causal_sigma_frames = 30.0;
     double causal_trend_share = 0.3;
+    /// The average's lag behind the line (a pan's) may take at most this
+    /// share of the budget's margin in x and y; beyond it the line's share
+    /// rises until it does not (0: never).
+    double causal_lag_margin_share = 0.75;
     /// A fast move (whip pan, sudden yaw; src/plan/fast_move.hpp): a
     /// frame-to-frame corner motion above fast_move_factor times the typical
     /// one and above fast_move_budget_share of the budget's margin (factor

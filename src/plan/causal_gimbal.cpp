@@ -134,8 +134,21 @@ void CausalGimbal::commit_next() {
     for (int i = 0; i < 3; ++i) {
         const double mean = sv[i] / sw;
         const double slope = t_var > 1e-9 ? (stv[i] / sw - t_mean * mean) / t_var : 0.0;
-        // The line at t = 0 is mean - slope * t_mean; trend_share of the way there.
-        out[i] = mean - options_.causal_trend_share * slope * t_mean;
+        // The line at t = 0 is mean - slope * t_mean; trend_share of the way
+        // there. Along a pan the rest of the way is a lag that grows with the
+        // pan's speed; once it would take more than causal_lag_margin_share
+        // of the margin the share rises, so that the lag leaves the rest of
+        // the margin to the shake. Without it the lag of a 3 px/frame pan
+        // (50 px) parks the correction at the budget's edge, where the clamp
+        // passes every shake through.
+        double share = options_.causal_trend_share;
+        const double full_lag = std::fabs(slope * t_mean);
+        if (i < 2 && budget_.limited && options_.causal_lag_margin_share > 0) {
+            const double allowed = options_.causal_lag_margin_share *
+                                   (i == 0 ? budget_.margin_x_px : budget_.margin_y_px);
+            if (full_lag * (1.0 - share) > allowed) share = 1.0 - allowed / full_lag;
+        }
+        out[i] = mean - share * slope * t_mean;
     }
     // The correction held through a fast move fades out, so the view
     // returns to the average's without a jump.

@@ -8,9 +8,18 @@
 // frame, which follows a pan with no lag but keeps more shake. The blend
 // (trend_share of the line) buys back part of the lag; what is left is
 // slow, and the true jitter (a +-15-frame high-pass) does not count slow
-// deviations. Every planned path is then moved into the crop budget
-// (within_budget()): where the lag would leave the budget the output
-// follows its edge, the virtual gimbal hitting its stop.
+// deviations. Where the lag behind the line would take more than
+// causal_lag_margin_share (0.75) of the budget's margin in x or y, the
+// line's share rises until it does not (a pan's lag then stays off the
+// budget's edge: pan 2.80 -> 2.51 px true jitter, uav-vibration's steady
+// drift 0.26 -> 0.28, no other profile changes, seeds 1-8; on the ten real
+// clips' raw paths the acceleration falls from 0.75 to 0.68 px/frame^2, the
+// residual shake is unchanged at 4.6 px; 0.9 keeps uav-vibration at 0.26
+// but leaves the element's pan at seed 1 above the input's, 2.87 px
+// against 2.83, as it was before the rule: docs/smoothing.md). Every planned path is then moved
+// into the crop budget (within_budget()): where the lag would still leave
+// the budget the output follows its edge, the virtual gimbal hitting its
+// stop.
 //
 // A fast move (a whip pan, a sudden yaw: a frame-to-frame corner motion
 // over fast_move_factor times the median of the last 30 and over

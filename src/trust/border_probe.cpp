@@ -34,8 +34,9 @@ void zero_mean_float(const cv::Mat& grey, cv::Mat& out) {
 #if defined(__SSE2__)
         __m128i acc = _mm_setzero_si128();
         for (; x + 16 <= grey.cols; x += 16)
-            acc = _mm_add_epi64(acc, _mm_sad_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(g + x)),
-                                                  _mm_setzero_si128()));
+            acc = _mm_add_epi64(
+                acc, _mm_sad_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(g + x)),
+                                  _mm_setzero_si128()));
         sum += _mm_cvtsi128_si64(acc) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(acc, acc));
 #endif
         for (; x < grey.cols; ++x) sum += g[x];
@@ -186,7 +187,8 @@ cv::Point2d BorderProbe::correlate(PatchScratch& p, double sigma, double& respon
         double sum = 0;
         for (int dy = -2; dy <= 2; ++dy)
             for (int dx = -2; dx <= 2; ++dx)
-                sum += p.raw_surface.at<float>((raw_at.y + dy + RH) % RH, (raw_at.x + dx + RW) % RW);
+                sum +=
+                    p.raw_surface.at<float>((raw_at.y + dy + RH) % RH, (raw_at.x + dx + RW) % RW);
         response = std::clamp(sum, 0.0, 1.0);
     }
     return circular_peak(p.surface).shift_px;

@@ -57,8 +57,7 @@ private:
         cv::Mat a, b;    ///< the two patches, top-left, zeros around
         // correlate()'s scratch at this DFT size: kept with it, so that the
         // patches' two sizes, taken in turn, do not reallocate each other's.
-        cv::Mat padded_a, padded_b, spectrum_a, spectrum_b, cross, raw_cross, surface,
-            raw_surface;
+        cv::Mat padded_a, padded_b, spectrum_a, spectrum_b, cross, raw_cross, surface, raw_surface;
     };
     PatchScratch& scratch(cv::Size size);
     struct Lowpass {
@@ -75,7 +74,7 @@ private:
     BorderProbeOptions options_;
     std::vector<PatchScratch> scratch_;  ///< by patch size
     std::vector<Lowpass> lowpasses_;     ///< by DFT size and sigma
-    cv::Mat warped_, valid_;  ///< one patch of the warped previous frame, its coverage
+    cv::Mat warped_, valid_;             ///< one patch of the warped previous frame, its coverage
     Correspondences shifts_;
 };
 

@@ -351,8 +351,7 @@ private:
                 // inside: -1 < sx < sw - 1 and -1 < sy < sh - 1; safe: sx < sw - 3 or sy < sh - 2
                 const __m256i inside = _mm256_and_si256(
                     _mm256_and_si256(_mm256_cmpgt_epi32(sx, minus1), _mm256_cmpgt_epi32(xmax, sx)),
-                    _mm256_and_si256(_mm256_cmpgt_epi32(sy, minus1),
-                                     _mm256_cmpgt_epi32(ymax, sy)));
+                    _mm256_and_si256(_mm256_cmpgt_epi32(sy, minus1), _mm256_cmpgt_epi32(ymax, sy)));
                 const __m256i safe =
                     _mm256_or_si256(_mm256_cmpgt_epi32(xsafe, sx), _mm256_cmpgt_epi32(ysafe, sy));
                 if (_mm256_movemask_epi8(_mm256_and_si256(inside, safe)) != -1) {

@@ -182,7 +182,9 @@ TEST(Compensator, CoversRegionOnlyWhereCoverageHasNoHoles) {
                               cx - std::cos(a) * cx + std::sin(a) * cy + tx, std::sin(a),
                               std::cos(a), cy - std::sin(a) * cx - std::cos(a) * cy + ty);
         const int w = rng.uniform(1, 160), h = rng.uniform(1, 120);
-        const int x = trial % 4 == 0 ? 0 : trial % 4 == 1 ? size.width - w : rng.uniform(0, size.width - w + 1);
+        const int x = trial % 4 == 0   ? 0
+                      : trial % 4 == 1 ? size.width - w
+                                       : rng.uniform(0, size.width - w + 1);
         const int y = trial % 7 == 0 ? 1 : rng.uniform(0, size.height - h + 1);
         const cv::Rect r(x, y, w, h);
         cv::Mat cover(r.size(), CV_8UC1);

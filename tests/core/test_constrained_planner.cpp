@@ -386,14 +386,59 @@ TEST(CausalGimbal, LetsAFastMoveThroughAndNothingElse) {
     expect_same_without_fast_moves(profiles, n, plan, factor, 0.0, 0);
 }
 
+// Along a steady pan (3 px/frame from frame 30, under mild shake) the
+// one-sided average lags by about 50 px, more than the 25.6 px margin: the
+// correction sat at the budget's edge on every frame from 150 on, and the
+// clamp passed the shake through (true jitter 0.72 of the input's here).
+// With the lag held to causal_lag_margin_share (0.75) of the margin, the
+// rest is left to the shake: the correction meets the edge on none of those
+// 150 frames (with 0.9, on 26; asserted: under 50), and the true jitter
+// falls to 0.51 of the input's (asserted: below 0.85 of the plan without
+// the rule).
+TEST(CausalGimbal, KeepsAPansLagOffTheBudgetsEdge) {
+    synth::ShakeProfile pan = fast_move_profiles().mild;
+    pan.pan_px_per_frame = {3.0, 0.0};
+    pan.pan_start_frame = 30;
+    const int n = 300;
+    const auto poses = synth::camera_path(pan, n);
+    const auto intended = synth::intended_path(pan, n);
+    const auto raw = raw_path(poses);
+    const double share = PlannerOptions{}.causal_lag_margin_share;
+    ASSERT_GT(share, 0.0);
+    ASSERT_LT(share, 1.0);
+    auto plan = [&](double lag_share) {
+        return plan_path(raw, 0, [&](PlannerOptions& o) { o.causal_lag_margin_share = lag_share; });
+    };
+    const auto with = plan(share), without = plan(0.0);
+    // Frames from 150 on whose correction is at the budget's edge (1% more
+    // of it would leave the budget): where the clamp passes the shake.
+    const CropBudget budget = CropBudget::for_frame(0.08, kSize);
+    auto frames_at_edge = [&](const std::vector<RigidTransform>& out) {
+        int at_edge = 0;
+        for (int i = 150; i < n; ++i) {
+            const RigidTransform c = compose(out[std::size_t(i)], inverse(raw[std::size_t(i)]));
+            EXPECT_TRUE(budget.holds(c)) << "frame " << i;
+            at_edge += !budget.holds({1.01 * c.dx_px, 1.01 * c.dy_px, 1.01 * c.angle_rad});
+        }
+        return at_edge;
+    };
+    const int edge_with = frames_at_edge(with), edge_without = frames_at_edge(without);
+    EXPECT_LT(edge_with, 50) << edge_without;
+    EXPECT_GT(edge_without, 140) << edge_with;
+    const double input = true_jitter(raw, poses, intended);
+    const double j_with = true_jitter(with, poses, intended);
+    const double j_without = true_jitter(without, poses, intended);
+    EXPECT_LT(j_with, 0.85 * j_without) << j_with << " " << j_without << " " << input;
+}
+
 // A whip pan that builds up over two frames (6 then 20 px against a typical
 // 3.4: bench/smoother-tradeoff's whip-pan at 8 of seeds 1-12) misses the
 // fast-move test on both, and its 20-26 px a frame straddle the test; the
 // gimbal then absorbed the first frames into its correction, clamped at the
 // budget's edge, and held that correction through the move: the view stayed
 // a whole margin behind the intended one for the 30 frames of its fade, and
-// the true jitter was 0.33-1.06 of the input's (mean 2.72 px on these
-// twelve seeds). With the move's ramps counted
+// the true jitter was 0.33-1.7 of the input's (mean 3.10 px on these twelve
+// seeds, 5.5 and 5.8 px at seeds 3 and 4). With the move's ramps counted
 // (after a fast motion, and where two motions in the same direction together
 // pass the test) it is 1.05-1.44 px, 0.31-0.43 of the input's, but for seed 4
 // (2.86 px, 0.85: its whip's first two motions, 3.5 and 17.5 px, miss the

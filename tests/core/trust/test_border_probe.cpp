@@ -193,13 +193,15 @@ TEST(BorderProbe, ZeroMeanFloatIsConvertMeanSubtract) {
         const int h = trial < 100 ? (trial % 2 ? 24 : 95) : rng.uniform(1, 200);
         const int lo = rng.uniform(0, 200), hi = rng.uniform(lo + 1, 256);
         rng.fill(frame, cv::RNG::UNIFORM, lo, hi);
-        const cv::Mat grey = frame(cv::Rect(rng.uniform(0, 320 - w + 1), rng.uniform(0, 240 - h + 1), w, h));
+        const cv::Mat grey =
+            frame(cv::Rect(rng.uniform(0, 320 - w + 1), rng.uniform(0, 240 - h + 1), w, h));
         cv::Mat expected;
         grey.convertTo(expected, CV_32F);
         expected -= cv::mean(expected)[0];
         cv::Mat out = scratch(cv::Rect(0, 0, w, h));
         border_probe_detail::zero_mean_float(grey, out);
         ASSERT_EQ(cv::norm(expected, out, cv::NORM_INF), 0.0) << w << "x" << h;
-        ASSERT_EQ(std::memcmp(expected.ptr<float>(h - 1), out.ptr<float>(h - 1), w * sizeof(float)), 0);
+        ASSERT_EQ(std::memcmp(expected.ptr<float>(h - 1), out.ptr<float>(h - 1), w * sizeof(float)),
+                  0);
     }
 }
