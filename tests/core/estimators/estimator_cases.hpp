@@ -145,6 +145,15 @@ inline std::pair<cv::Mat, cv::Mat> determinism_pair() {
     return {scene.render({0, 0, 0}, 0), scene.render({2.5, -1, 0.01}, 1)};
 }
 
+/// The estimated motion within tolerance_px of the truth in x and y and
+/// tolerance_deg in angle.
+inline void expect_motion_near(const MotionEstimate& e, const RigidTransform& truth,
+                               double tolerance_px, double tolerance_deg) {
+    EXPECT_NEAR(e.motion.dx_px, truth.dx_px, tolerance_px);
+    EXPECT_NEAR(e.motion.dy_px, truth.dy_px, tolerance_px);
+    EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), tolerance_deg);
+}
+
 /// The same motion to the bit.
 inline void expect_same_motion(const MotionEstimate& a, const MotionEstimate& b) {
     EXPECT_EQ(a.motion.dx_px, b.motion.dx_px);

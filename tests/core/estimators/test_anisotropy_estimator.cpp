@@ -157,9 +157,7 @@ TEST(Anisotropy, SearchMovedByTheMedianAfterALargeMotion) {
         const MotionEstimate e = est.estimate(scene.render(pose0, 0), scene.render(pose1, 1));
         ASSERT_TRUE(e.ok);
         print_errors(e, truth);
-        EXPECT_NEAR(e.motion.dx_px, truth.dx_px, 0.1);
-        EXPECT_NEAR(e.motion.dy_px, truth.dy_px, 0.1);
-        EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), 0.05);
+        expect_motion_near(e, truth, 0.1, 0.05);
         EXPECT_GT(e.confidence, 0.7);
     }
 }

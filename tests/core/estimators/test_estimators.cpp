@@ -139,9 +139,7 @@ TEST_P(EstimatorRecoversMotion, WithinTolerance) {
     const RigidTransform& truth = run.truth;
     const MotionEstimate& e = run.estimate;
     ASSERT_TRUE(e.ok);
-    EXPECT_NEAR(e.motion.dx_px, truth.dx_px, c.tolerance_px);
-    EXPECT_NEAR(e.motion.dy_px, truth.dy_px, c.tolerance_px);
-    EXPECT_NEAR(deg_from_rad(e.motion.angle_rad), deg_from_rad(truth.angle_rad), c.tolerance_deg);
+    expect_motion_near(e, truth, c.tolerance_px, c.tolerance_deg);
     EXPECT_GT(e.confidence, c.min_confidence);
     print_errors(e, truth);
 }
