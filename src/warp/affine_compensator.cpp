@@ -329,8 +329,8 @@ private:
                 const __m256i v1 =
                     bilinear8_avx2(base, step, adelta_ + x + 8, bdelta_ + x + 8, vx0, vy0);
                 // 16-bit words: v0[0..3] v1[0..3] | v0[4..7] v1[4..7] -> in order
-                const __m256i w16 = _mm256_permute4x64_epi64(_mm256_packus_epi32(v0, v1),
-                                                             _MM_SHUFFLE(3, 1, 2, 0));
+                const __m256i w16 =
+                    _mm256_permute4x64_epi64(_mm256_packus_epi32(v0, v1), _MM_SHUFFLE(3, 1, 2, 0));
                 // bytes: v0 twice | v1 twice -> v0 v1 in the low half
                 const __m256i b8 = _mm256_permute4x64_epi64(_mm256_packus_epi16(w16, w16),
                                                             _MM_SHUFFLE(3, 1, 2, 0));
