@@ -129,15 +129,20 @@ void AnisotropyEstimator::match(const cv::Mat& norm_prev, const cv::Mat& norm_cu
     }
 }
 
-RigidTransform AnisotropyEstimator::median_and_pivot(cv::Size size) {
-    const int n = int(vectors_.size());
+cv::Point2d AnisotropyEstimator::median_flow() const {
+    const std::size_t n = vectors_.size();
     std::vector<double> u(n), v(n);
-    for (int i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < n; ++i) {
         u[i] = vectors_.flows[i].x;
         v[i] = vectors_.flows[i].y;
     }
+    return {median_of(u), median_of(v)};
+}
+
+RigidTransform AnisotropyEstimator::median_and_pivot(cv::Size size) {
+    const int n = int(vectors_.size());
     // Translation: the median U and the median V of the vectors.
-    const cv::Point2d t(median_of(u), median_of(v));
+    const cv::Point2d t = median_flow();
 
     // Rotation: what is left of each vector after the translation turns its
     // point about the rotation centre. The median vector is the motion near
@@ -214,12 +219,8 @@ MotionEstimate AnisotropyEstimator::estimate(const cv::Mat& prev_grey, const cv:
     // Kept only where more corners match, so a frame the first search
     // served as well is estimated as before.
     if (int(vectors_.size()) >= options_.min_support) {
-        std::vector<double> u(vectors_.size()), v(vectors_.size());
-        for (std::size_t i = 0; i < vectors_.size(); ++i) {
-            u[i] = vectors_.flows[i].x;
-            v[i] = vectors_.flows[i].y;
-        }
-        const cv::Point offset(int(std::lround(median_of(u))), int(std::lround(median_of(v))));
+        const cv::Point2d median = median_flow();
+        const cv::Point offset(int(std::lround(median.x)), int(std::lround(median.y)));
         if (std::hypot(offset.x, offset.y) >= 0.5 * (options_.search_px / 2)) {
             std::swap(first_vectors_, vectors_);
             match(norm_prev_, norm_curr_, offset);

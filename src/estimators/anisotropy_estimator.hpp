@@ -47,6 +47,8 @@ private:
     /// in a window centred on it moved by `offset`, and matched back in one
     /// centred on the match moved back by it.
     void match(const cv::Mat& norm_prev, const cv::Mat& norm_curr, cv::Point offset = {});
+    /// The median U and the median V of vectors_.
+    cv::Point2d median_flow() const;
     /// The deck's estimate from vectors_: median translation, pivot angle.
     RigidTransform median_and_pivot(cv::Size size);
 
