@@ -341,18 +341,9 @@ MotionEstimate PhaseCorrelationEstimator::measure(const cv::Mat& prev_grey,
                                double(std::lround(fit.motion.dy_px)), fit.motion.angle_rad};
         if (fit.ok && std::abs(m.angle_rad) * corner_px + std::hypot(m.dx_px, m.dy_px) >
                           options_.recentre_min_px) {
-            // compensated(q) = curr(m(q)) ~ prev(q): prev -> compensated is
-            // what m missed.
-            cv::warpAffine(curr_grey, compensated_, cv::Mat(to_matrix(m, centre)), size,
-                           cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-            compensated_.convertTo(float_, CV_32F);
-            analyse_tiles(compensated_, float_, compensated_tiles_, compensated_stddev_);
-            TileFit second = fit_tiles(compensated_tiles_, compensated_stddev_, centre,
-                                       second_pass_window(fit.motion, corner_px));
-            if (second.ok) {
-                second.motion = compose(m, second.motion);
-                fit = second;
-            }
+            const TileFit second = fit_with_motion_undone(
+                curr_grey, m, centre, second_pass_window(fit.motion, corner_px));
+            if (second.ok) fit = second;
         }
         if (fit.ok) {
             result.motion = fit.motion;
@@ -402,12 +393,19 @@ PhaseCorrelationEstimator::TileFit PhaseCorrelationEstimator::recentred_on_globa
         return {};
     const RigidTransform m{double(std::lround(translation.dx_px)),
                            double(std::lround(translation.dy_px)), 0.0};
+    return fit_with_motion_undone(curr_grey, m, centre,
+                                  second_pass_window(translation, std::hypot(centre.x, centre.y)));
+}
+
+PhaseCorrelationEstimator::TileFit PhaseCorrelationEstimator::fit_with_motion_undone(
+    const cv::Mat& curr_grey, const RigidTransform& m, const cv::Point2d& centre,
+    const Window& window) {
+    // compensated(q) = curr(m(q)) ~ prev(q): prev -> compensated is what m missed.
     cv::warpAffine(curr_grey, compensated_, cv::Mat(to_matrix(m, centre)), curr_grey.size(),
                    cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
     compensated_.convertTo(float_, CV_32F);
     analyse_tiles(compensated_, float_, compensated_tiles_, compensated_stddev_);
-    TileFit fit = fit_tiles(compensated_tiles_, compensated_stddev_, centre,
-                            second_pass_window(translation, std::hypot(centre.x, centre.y)));
+    TileFit fit = fit_tiles(compensated_tiles_, compensated_stddev_, centre, window);
     if (fit.ok) fit.motion = compose(m, fit.motion);
     return fit;
 }

@@ -94,6 +94,11 @@ private:
     /// back), or no fit where the shift is small (see the .cpp).
     TileFit recentred_on_global(const cv::Mat& curr_grey, const RigidTransform& translation,
                                 const cv::Point2d& centre);
+    /// The tiles of the current frame with `m` undone (warped by it),
+    /// fitted against the previous frame's with `window`; m composed back
+    /// onto the fit's motion.
+    TileFit fit_with_motion_undone(const cv::Mat& curr_grey, const RigidTransform& m,
+                                   const cv::Point2d& centre, const Window& window);
     void layout(cv::Size size);
     static void make_window(cv::Size size, double sigma, Window& w);
     void analyse(const cv::Mat& grey, FrameSpectra& out);
