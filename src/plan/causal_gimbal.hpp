@@ -16,10 +16,10 @@
 // clips' raw paths the acceleration falls from 0.75 to 0.68 px/frame^2, the
 // residual shake is unchanged at 4.6 px; 0.9 keeps uav-vibration at 0.26
 // but leaves the element's pan at seed 1 above the input's, 2.87 px
-// against 2.83, as it was before the rule: docs/smoothing.md). Every planned path is then moved
-// into the crop budget (within_budget()): where the lag would still leave
-// the budget the output follows its edge, the virtual gimbal hitting its
-// stop.
+// against 2.83, as it was before the rule: docs/smoothing.md). Every
+// planned path is then moved into the crop budget (within_budget()): where
+// the lag would still leave the budget the output follows its edge, the
+// virtual gimbal hitting its stop.
 //
 // A fast move (a whip pan, a sudden yaw: a frame-to-frame corner motion
 // over fast_move_factor times the median of the last 30 and over
