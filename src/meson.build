@@ -44,6 +44,7 @@ core_sources = files(
   'synthetic/shake_presets.cpp',
   'util/parallel_for.cpp',
   'util/spectral_lowpass.cpp',
+  'util/split_complex_dft.cpp',
   'util/worker_pool.cpp',
 )
 

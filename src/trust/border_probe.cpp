@@ -1,6 +1,7 @@
 #include "trust/border_probe.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 
@@ -61,6 +62,38 @@ void zero_mean_float(const cv::Mat& grey, cv::Mat& out) {
     }
 }
 
+// cv::phaseCorrelate(a, b)'s result from r, the whitened surface of
+// b * conj(a) (scaled by 1 / (rows cols)): cv::phaseCorrelate transforms
+// a * conj(b) (r reflected through the origin), unscaled, swaps its
+// quadrants so that zero shift lands at (cols / 2, rows / 2), takes the
+// weighted centroid of the 5 x 5 samples about the maximum (clipped at the
+// surface's edges, not wrapped) and returns the centre less the centroid;
+// the response is the 5 x 5 sum over rows cols. Here the samples are read
+// where the quadrant swap would have put them. Even sizes only (the swap
+// of odd ones is not this one).
+cv::Point2d whitened_peak_shift(const cv::Mat& r, double& response) {
+    CV_Assert(r.type() == CV_32FC1 && r.rows % 2 == 0 && r.cols % 2 == 0);
+    const int M = r.rows, N = r.cols;
+    cv::Point at;
+    cv::minMaxLoc(r, nullptr, nullptr, nullptr, &at);
+    // The sample of the swapped surface at (x, y).
+    auto swapped = [&](int x, int y) {
+        return r.at<float>((M + M / 2 - y) % M, (N + N / 2 - x) % N);
+    };
+    const int px = (N + N / 2 - at.x) % N, py = (M + M / 2 - at.y) % M;
+    double cx = 0, cy = 0, sum = 0;
+    for (int y = std::max(0, py - 2); y <= std::min(M - 1, py + 2); ++y)
+        for (int x = std::max(0, px - 2); x <= std::min(N - 1, px + 2); ++x) {
+            const double v = swapped(x, y);
+            cx += x * v;
+            cy += y * v;
+            sum += v;
+        }
+    response = sum;
+    sum += DBL_EPSILON;
+    return {N / 2.0 - cx / sum, M / 2.0 - cy / sum};
+}
+
 }  // namespace border_probe_detail
 
 // The patches keep their sizes from frame to frame: so do their padded
@@ -83,13 +116,11 @@ BorderProbe::PatchScratch& BorderProbe::scratch(cv::Size size) {
                        cv::Scalar::all(0));
     p.a = cv::Mat::zeros(m, n, CV_32F);
     p.b = cv::Mat::zeros(m, n, CV_32F);
-    p.cross = cv::Mat::zeros(m, n, CV_32FC2);
-    p.raw_cross = cv::Mat::zeros(m, n, CV_32FC2);
     return p;
 }
 
-// Gaussian weights (sigma cycles/px) of a dft_size spectrum, DFT layout;
-// kept per size and sigma.
+// Gaussian weights (sigma cycles/px) of a dft_size spectrum, transposed
+// as correlate()'s spectra are; kept per size and sigma.
 const BorderProbe::Lowpass& BorderProbe::lowpass(cv::Size dft_size, double sigma) {
     for (const Lowpass& l : lowpasses_)
         if (l.size == dft_size && l.sigma == sigma) return l;
@@ -97,7 +128,7 @@ const BorderProbe::Lowpass& BorderProbe::lowpass(cv::Size dft_size, double sigma
     Lowpass l;
     l.size = dft_size;
     l.sigma = sigma;
-    l.weights = gaussian_spectrum_lowpass(dft_size, sigma);
+    cv::transpose(gaussian_spectrum_lowpass(dft_size, sigma), l.weights_t);
     lowpasses_.push_back(std::move(l));
     return lowpasses_.back();
 }
@@ -113,85 +144,123 @@ const BorderProbe::Lowpass& BorderProbe::lowpass(cv::Size dft_size, double sigma
 // large-object-plain profile, where the ring replaces the estimate on
 // nearly every frame, the whitened spectrum's noisy high frequencies cost
 // as much again (0.40 against 0.30 px RMS for the ring alone, 150 frames).
-cv::Point2d BorderProbe::correlate(PatchScratch& p, double sigma, double& response) {
+//
+// The two patches are real, and so are the two surfaces (the low-passed
+// one and the whitened one, which decides the response): each pair goes
+// through one complex transform, a + i b forward and the two surfaces'
+// spectra C + i R back (split by the spectra's conjugate symmetry), by
+// src/util/split_complex_dft, in place of cv::dft's four real transforms,
+// which were a fifth of the default's instructions per frame
+// (docs/performance.md, issue 14). The same sums to float rounding.
+cv::Point2d BorderProbe::correlate(PatchScratch& p, bool low_pass, double sigma, double& response) {
     // p.a and p.b are the patches at their DFT size, zeros around them.
     const cv::Size dft_size = p.a.size();
-    cv::multiply(p.a, p.window, p.padded_a);
-    cv::multiply(p.b, p.window, p.padded_b);
-    cv::dft(p.padded_a, p.spectrum_a, cv::DFT_COMPLEX_OUTPUT);
-    cv::dft(p.padded_b, p.spectrum_b, cv::DFT_COMPLEX_OUTPUT);
-    const Lowpass& lp = lowpass(dft_size, sigma);
-    // The inverse DFTs below are complex-to-real: cv::idft reads only the
-    // columns 0..n/2 of their input (the rest is the conjugate mirror of
-    // those, and is never read: tests/core/trust/test_border_probe.cpp), so
-    // the cross-power spectra are made there only; the other columns stay
-    // the zeros scratch() put there. Four bins at a time in SSE2: each lane
-    // does the scalar loop's float operations in its order (no fused
-    // multiply-add on the x86-64 baseline; sqrt and division are correctly
-    // rounded), so the spectra are the same to the bit.
-    const int half = dft_size.width / 2 + 1;
-    for (int y = 0; y < dft_size.height; ++y) {
-        const float* fa = p.spectrum_a.ptr<float>(y);
-        const float* fb = p.spectrum_b.ptr<float>(y);
-        const float* w = lp.weights.ptr<float>(y);
-        float* c = p.cross.ptr<float>(y);
-        float* raw = p.raw_cross.ptr<float>(y);
-        int x = 0;
+    const int M = dft_size.height, N = dft_size.width;
+    if (!p.dft) {
+        p.dft.emplace(dft_size);
+        p.cross_re.assign(std::size_t(M) * N, 0.0f);
+        p.cross_im.assign(std::size_t(M) * N, 0.0f);
+    }
+    SplitComplexDft2D& f = *p.dft;
+    for (int y = 0; y < M; ++y) {
+        const float* a = p.a.ptr<float>(y);
+        const float* b = p.b.ptr<float>(y);
+        const float* w = p.window.ptr<float>(y);
+        float* zr = f.image_re() + std::size_t(y) * N;
+        float* zi = f.image_im() + std::size_t(y) * N;
+        for (int x = 0; x < N; ++x) {
+            zr[x] = a[x] * w[x];
+            zi[x] = b[x] * w[x];
+        }
+    }
+    f.forward();
+    // (Without the low-pass, C is not needed: its weights are zero.)
+    const Lowpass* lp = low_pass ? &lowpass(dft_size, sigma) : nullptr;
+    no_weights_.assign(M, 0.0f);
+    // The spectrum Z of a + i b, transposed: bin (ky, kx) at [kx M + ky].
+    // With Z' = conj(Z(-k)): A = (Z + Z') / 2, B = (Z - Z') / 2i, and the
+    // cross-power spectrum b * conj(a) peaks at the shift of b relative to
+    // a; its normalised form R, and C = R times the low-pass. Both are the
+    // spectra of real surfaces: C + i R transforms back to c + i r.
+    // (The factors 1/2 and 1/4 go in the normalisation; 1 / (M N), the
+    // inverse's scale, goes in with it.)
+    const float* zr = f.spectrum_re();
+    const float* zi = f.spectrum_im();
+    const float scale = 1.0f / float(M * N);
+    mirror_re_.resize(M);
+    mirror_im_.resize(M);
+    for (int kx = 0; kx < N; ++kx) {
+        const int mx = kx == 0 ? 0 : N - kx;
+        const float* rr = zr + std::size_t(kx) * M;
+        const float* ri = zi + std::size_t(kx) * M;
+        const float* mr_row = zr + std::size_t(mx) * M;
+        const float* mi_row = zi + std::size_t(mx) * M;
+        mirror_re_[0] = mr_row[0];
+        mirror_im_[0] = mi_row[0];
+        for (int ky = 1; ky < M; ++ky) {
+            mirror_re_[ky] = mr_row[M - ky];
+            mirror_im_[ky] = mi_row[M - ky];
+        }
+        const float* __restrict mr = mirror_re_.data();
+        const float* __restrict mi = mirror_im_.data();
+        const float* __restrict w = lp ? lp->weights_t.ptr<float>(kx) : no_weights_.data();
+        float* __restrict yr = p.cross_re.data() + std::size_t(kx) * M;
+        float* __restrict yi = p.cross_im.data() + std::size_t(kx) * M;
+        int ky = 0;
 #if defined(__SSE2__)
-        const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
-        for (; x + 4 <= half; x += 4) {
-            const __m128 a0 = _mm_loadu_ps(fa + 2 * x), a1 = _mm_loadu_ps(fa + 2 * x + 4);
-            const __m128 b0 = _mm_loadu_ps(fb + 2 * x), b1 = _mm_loadu_ps(fb + 2 * x + 4);
-            const __m128 ar = _mm_shuffle_ps(a0, a1, _MM_SHUFFLE(2, 0, 2, 0));
-            const __m128 ai = _mm_shuffle_ps(a0, a1, _MM_SHUFFLE(3, 1, 3, 1));
-            const __m128 br = _mm_shuffle_ps(b0, b1, _MM_SHUFFLE(2, 0, 2, 0));
-            const __m128 bi = _mm_shuffle_ps(b0, b1, _MM_SHUFFLE(3, 1, 3, 1));
+        // Four bins at a time: the scalar loop's operations, lane by lane.
+        const __m128 zero = _mm_setzero_ps(), vscale = _mm_set1_ps(scale);
+        for (; ky + 4 <= M; ky += 4) {
+            const __m128 zr4 = _mm_loadu_ps(rr + ky), zi4 = _mm_loadu_ps(ri + ky);
+            const __m128 mr4 = _mm_loadu_ps(mr + ky), mi4 = _mm_loadu_ps(mi + ky);
+            const __m128 ar = _mm_add_ps(zr4, mr4), ai = _mm_sub_ps(zi4, mi4);
+            const __m128 br = _mm_add_ps(zi4, mi4), bi = _mm_sub_ps(mr4, zr4);
             const __m128 re = _mm_add_ps(_mm_mul_ps(br, ar), _mm_mul_ps(bi, ai));
             const __m128 im = _mm_sub_ps(_mm_mul_ps(bi, ar), _mm_mul_ps(br, ai));
             const __m128 mag = _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(re, re), _mm_mul_ps(im, im)));
-            const __m128 inv = _mm_and_ps(_mm_div_ps(one, mag), _mm_cmpgt_ps(mag, zero));
-            const __m128 rre = _mm_mul_ps(re, inv), rim = _mm_mul_ps(im, inv);
-            const __m128 wx = _mm_loadu_ps(w + x);
-            const __m128 cre = _mm_mul_ps(rre, wx), cim = _mm_mul_ps(rim, wx);
-            _mm_storeu_ps(raw + 2 * x, _mm_unpacklo_ps(rre, rim));
-            _mm_storeu_ps(raw + 2 * x + 4, _mm_unpackhi_ps(rre, rim));
-            _mm_storeu_ps(c + 2 * x, _mm_unpacklo_ps(cre, cim));
-            _mm_storeu_ps(c + 2 * x + 4, _mm_unpackhi_ps(cre, cim));
+            const __m128 inv = _mm_and_ps(_mm_div_ps(vscale, mag), _mm_cmpgt_ps(mag, zero));
+            const __m128 nr = _mm_mul_ps(re, inv), ni = _mm_mul_ps(im, inv);
+            const __m128 w4 = _mm_loadu_ps(w + ky);
+            _mm_storeu_ps(yr + ky, _mm_sub_ps(_mm_mul_ps(nr, w4), ni));
+            _mm_storeu_ps(yi + ky, _mm_add_ps(_mm_mul_ps(ni, w4), nr));
         }
 #endif
-        for (; x < half; ++x) {
-            // b * conj(a): peaks at the shift of b relative to a.
-            const float ar = fa[2 * x], ai = fa[2 * x + 1], br = fb[2 * x], bi = fb[2 * x + 1];
-            const float re = br * ar + bi * ai;
+        for (; ky < M; ++ky) {
+            const float ar = rr[ky] + mr[ky], ai = ri[ky] - mi[ky];  // 2 A
+            const float br = ri[ky] + mi[ky], bi = mr[ky] - rr[ky];  // 2 B
+            const float re = br * ar + bi * ai;                      // 4 b conj(a)
             const float im = bi * ar - br * ai;
             const float mag = std::sqrt(re * re + im * im);
-            const float inv = mag > 0 ? 1.0f / mag : 0.0f;
-            c[2 * x] = re * inv * w[x];
-            c[2 * x + 1] = im * inv * w[x];
-            raw[2 * x] = re * inv;
-            raw[2 * x + 1] = im * inv;
+            const float inv = mag > 0 ? scale / mag : 0.0f;
+            const float nr = re * inv, ni = im * inv;      // R
+            const float cr = nr * w[ky], ci = ni * w[ky];  // C
+            yr[ky] = cr - ni;                              // C + i R
+            yi[ky] = ci + nr;
         }
     }
-    cv::idft(p.cross, p.surface, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+    std::copy(p.cross_re.begin(), p.cross_re.end(), f.spectrum_re());
+    std::copy(p.cross_im.begin(), p.cross_im.end(), f.spectrum_im());
+    f.inverse();
+    const cv::Mat surface(dft_size, CV_32F, f.image_re());
+    const cv::Mat raw_surface(dft_size, CV_32F, f.image_im());
+    if (!low_pass) return border_probe_detail::whitened_peak_shift(raw_surface, response);
     // Whether the patch has a say is decided as cv::phaseCorrelate decides
     // it, on the whitened surface: the sum of its 5x5 samples about its
     // peak (1 for identical patches), for which min_response was
     // calibrated. (931aa43 measured the low-passed peak against its ideal
     // instead; that was not what made two of the shared clips' outputs
     // shakier than the input: with this measure they were as shaky.)
-    cv::idft(p.raw_cross, p.raw_surface, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
     {
         cv::Point raw_at;
-        cv::minMaxLoc(p.raw_surface, nullptr, nullptr, nullptr, &raw_at);
-        const int RW = p.raw_surface.cols, RH = p.raw_surface.rows;
+        cv::minMaxLoc(raw_surface, nullptr, nullptr, nullptr, &raw_at);
+        const int RW = raw_surface.cols, RH = raw_surface.rows;
         double sum = 0;
         for (int dy = -2; dy <= 2; ++dy)
             for (int dx = -2; dx <= 2; ++dx)
-                sum +=
-                    p.raw_surface.at<float>((raw_at.y + dy + RH) % RH, (raw_at.x + dx + RW) % RW);
+                sum += raw_surface.at<float>((raw_at.y + dy + RH) % RH, (raw_at.x + dx + RW) % RW);
         response = std::clamp(sum, 0.0, 1.0);
     }
-    return circular_peak(p.surface).shift_px;
+    return circular_peak(surface).shift_px;
 }
 
 BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_grey,
@@ -317,8 +386,11 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         // clip-method outputs got shakier, two of them shakier than the
         // input (docs/results.md, "Issue 12 at 931aa43").
         const bool low_pass = blurred || stddev[i] < options_.faint_stddev_grey;
-        const cv::Point2d s = low_pass ? correlate(p, sigma, response)
-                                       : cv::phaseCorrelate(p.a, p.b, p.window, &response);
+        // (cv::phaseCorrelate's own transforms only for an odd DFT size,
+        // whose quadrant swap whitened_peak_shift() does not have.)
+        const bool even = p.a.rows % 2 == 0 && p.a.cols % 2 == 0;
+        const cv::Point2d s = low_pass || even ? correlate(p, low_pass, sigma, response)
+                                               : cv::phaseCorrelate(p.a, p.b, p.window, &response);
         if (!(response >= options_.min_response) || !std::isfinite(s.x) || !std::isfinite(s.y))
             continue;
         if (std::fabs(s.x) > 0.4 * r.width || std::fabs(s.y) > 0.4 * r.height) continue;

@@ -19,6 +19,7 @@
 #include "disstab/config.hpp"
 #include "disstab/rigid_transform.hpp"
 #include "estimators/rigid_fit.hpp"
+#include "util/split_complex_dft.hpp"
 
 namespace disstab {
 
@@ -27,6 +28,10 @@ namespace border_probe_detail {
 /// `grey.convertTo(out, CV_32F); out -= cv::mean(out)[0];` (out: CV_32F,
 /// the patch's size, e.g. a view).
 void zero_mean_float(const cv::Mat& grey, cv::Mat& out);
+/// What cv::phaseCorrelate(a, b, window, &response) returns, from the
+/// whitened correlation surface of b * conj(a) (windowed patches, CV_32F,
+/// even rows and cols, scaled by 1 / (rows cols)).
+cv::Point2d whitened_peak_shift(const cv::Mat& raw_surface, double& response);
 }  // namespace border_probe_detail
 
 /// What the border said about an estimate.
@@ -55,26 +60,32 @@ private:
         cv::Size size;   ///< the patch's
         cv::Mat window;  ///< its Hanning window, zero-padded
         cv::Mat a, b;    ///< the two patches, top-left, zeros around
-        // correlate()'s scratch at this DFT size: kept with it, so that the
-        // patches' two sizes, taken in turn, do not reallocate each other's.
-        cv::Mat padded_a, padded_b, spectrum_a, spectrum_b, cross, raw_cross, surface, raw_surface;
+        // correlate()'s transform and cross-power spectra at this DFT size,
+        // kept with it (the patches' two sizes are taken in turn).
+        std::optional<SplitComplexDft2D> dft;
+        std::vector<float> cross_re, cross_im;
     };
     PatchScratch& scratch(cv::Size size);
     struct Lowpass {
         cv::Size size;
         double sigma = 0;
-        cv::Mat weights;  ///< CV_32F
+        /// CV_32F, transposed as SplitComplexDft2D's spectrum: the weight
+        /// of (ky, kx) at row kx, column ky
+        cv::Mat weights_t;
     };
     const Lowpass& lowpass(cv::Size dft_size, double sigma);
     /// Shift of p.b relative to p.a (b(x) ~ a(x - s)) by the low-passed
-    /// correlation, and the response of the whitened surface's peak
-    /// (cv::phaseCorrelate's), 0..1.
-    cv::Point2d correlate(PatchScratch& p, double sigma, double& response);
+    /// correlation, and the response of the whitened surface's peak, 0..1;
+    /// without the low-pass, cv::phaseCorrelate's shift and response (from
+    /// the same transforms; even DFT sizes only).
+    cv::Point2d correlate(PatchScratch& p, bool low_pass, double sigma, double& response);
 
     BorderProbeOptions options_;
     std::vector<PatchScratch> scratch_;  ///< by patch size
     std::vector<Lowpass> lowpasses_;     ///< by DFT size and sigma
     cv::Mat warped_, valid_;             ///< one patch of the warped previous frame, its coverage
+    std::vector<float> mirror_re_, mirror_im_;  ///< correlate(): a spectrum column, k -> -k
+    std::vector<float> no_weights_;             ///< correlate() without the low-pass
     Correspondences shifts_;
 };
 

@@ -44,7 +44,7 @@ test('core-plan_score', test_plan_score, suite : 'core', timeout : 60)
 # src/<folder>/<name>.
 foreach path : ['util/test_parallel', 'test_factory', 'test_config', 'stabilizer/test_queue',
                 'correction/test_correction_policy', 'plan/test_plans', 'frame/test_noise_level',
-                'trust/test_border_probe']
+                'trust/test_border_probe', 'util/test_split_complex_dft']
   exe = executable(path.replace('/', '_'), path + '.cpp',
     dependencies : [disstab_core_dep, gtest_dep])
   test('core-' + path.replace('test_', '').replace('/', '-'), exe, suite : 'core', timeout : 300)

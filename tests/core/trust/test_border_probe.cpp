@@ -161,27 +161,6 @@ TEST(BorderAndConsistencyCheck, CorrectsAWrongLargeEstimateOfSharpFrames) {
     EXPECT_LE(err, 0.4);
 }
 
-// BorderProbe::correlate() makes its cross-power spectra in the columns
-// 0..n/2 only, as cv::idft's complex-to-real inverse reads no others (the
-// rest are the conjugate mirror): garbage there must not change the
-// surface, at the DFT sizes of the ring's patches (320x240 analysis
-// frames: 160x24 and 24x96) and at odd ones.
-TEST(BorderProbe, ComplexToRealInverseReadsHalfTheColumns) {
-    cv::RNG rng(5);
-    for (const cv::Size size : {cv::Size(160, 24), cv::Size(24, 96), cv::Size(25, 27),
-                                cv::Size(45, 30), cv::Size(81, 64)}) {
-        cv::Mat a(size, CV_32F), spectrum, full, half;
-        rng.fill(a, cv::RNG::UNIFORM, -1.0, 1.0);
-        cv::dft(a, spectrum, cv::DFT_COMPLEX_OUTPUT);
-        cv::idft(spectrum, full, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
-        for (int y = 0; y < size.height; ++y)
-            for (int x = size.width / 2 + 1; x < size.width; ++x)
-                spectrum.at<cv::Vec2f>(y, x) = {float(rng.uniform(-1e3, 1e3)), 7.0f};
-        cv::idft(spectrum, half, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
-        EXPECT_EQ(cv::norm(full, half, cv::NORM_INF), 0.0) << size;
-    }
-}
-
 // The ring's patches are made zero-mean floats in one pass: the same floats
 // as convertTo, cv::mean and -=, on random patches of the ring's sizes
 // (views into a larger frame, as the ring's are) and odd ones.
@@ -204,4 +183,70 @@ TEST(BorderProbe, ZeroMeanFloatIsConvertMeanSubtract) {
         ASSERT_EQ(std::memcmp(expected.ptr<float>(h - 1), out.ptr<float>(h - 1), w * sizeof(float)),
                   0);
     }
+}
+
+// The ring's unblurred, sharp patches take cv::phaseCorrelate's shift and
+// response from the ring's own transforms: whitened_peak_shift() on the
+// whitened surface of b * conj(a) gives what cv::phaseCorrelate(a, b)
+// gives, on windowed random patches shifted by whole and fractional
+// pixels, at the ring's DFT sizes (320x240 analysis frames: 160x24, 24x96)
+// and other even ones, including peaks by the surface's edges (large
+// shifts), where cv::phaseCorrelate's centroid is clipped.
+TEST(BorderProbe, WhitenedPeakShiftIsPhaseCorrelate) {
+    cv::RNG rng(21);
+    int compared = 0, beyond = 0;
+    for (const cv::Size size :
+         {cv::Size(160, 24), cv::Size(24, 96), cv::Size(40, 30), cv::Size(64, 64)}) {
+        cv::Mat window;
+        cv::createHanningWindow(window, size, CV_32F);
+        for (int trial = 0; trial < 40; ++trial) {
+            cv::Mat texture(size.height * 2, size.width * 2, CV_32F), a, b;
+            rng.fill(texture, cv::RNG::UNIFORM, -50.0, 50.0);
+            cv::GaussianBlur(texture, texture, cv::Size(0, 0), rng.uniform(0.5, 1.5));
+            const double sx = rng.uniform(-0.45, 0.45) * size.width;
+            const double sy = rng.uniform(-0.45, 0.45) * size.height;
+            const cv::Matx23d shift(1, 0, size.width / 2.0 - sx, 0, 1, size.height / 2.0 - sy);
+            const cv::Matx23d none(1, 0, size.width / 2.0, 0, 1, size.height / 2.0);
+            cv::warpAffine(texture, a, none, size, cv::INTER_LINEAR);
+            cv::warpAffine(texture, b, shift, size, cv::INTER_LINEAR);
+            // A camera's noise: without it the blur leaves frequencies whose
+            // whitened phases are float rounding, and cv::phaseCorrelate's
+            // packed transforms and cv::dft's complex ones then disagree
+            // by up to 0.05 px on the same patches.
+            cv::Mat noise(size, CV_32F);
+            rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
+            a += noise;
+            rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
+            b += noise;
+            double expected_response = 0;
+            // (cv::phaseCorrelate multiplies its inputs by the window in place.)
+            const cv::Point2d expected =
+                cv::phaseCorrelate(a.clone(), b.clone(), window, &expected_response);
+            // The whitened surface of b * conj(a), as BorderProbe makes it.
+            cv::Mat fa, fb, cross(size, CV_32FC2), raw;
+            cv::dft(a.mul(window), fa, cv::DFT_COMPLEX_OUTPUT);
+            cv::dft(b.mul(window), fb, cv::DFT_COMPLEX_OUTPUT);
+            for (int y = 0; y < size.height; ++y)
+                for (int x = 0; x < size.width; ++x) {
+                    const cv::Vec2f p = fa.at<cv::Vec2f>(y, x), q = fb.at<cv::Vec2f>(y, x);
+                    const float re = q[0] * p[0] + q[1] * p[1], im = q[1] * p[0] - q[0] * p[1];
+                    const float mag = std::sqrt(re * re + im * im);
+                    cross.at<cv::Vec2f>(y, x) =
+                        mag > 0 ? cv::Vec2f(re / mag, im / mag) : cv::Vec2f(0, 0);
+                }
+            cv::idft(cross, raw, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+            double response = 0;
+            const cv::Point2d s = border_probe_detail::whitened_peak_shift(raw, response);
+            // Float rounding: within 1e-5 px nearly always, 2e-3 px at most
+            // (a weak peak, whose 5 x 5 sum is small).
+            EXPECT_NEAR(s.x, expected.x, 2e-3) << size << " trial " << trial;
+            EXPECT_NEAR(s.y, expected.y, 2e-3) << size << " trial " << trial;
+            beyond += std::fabs(s.x - expected.x) > 1e-5;
+            beyond += std::fabs(s.y - expected.y) > 1e-5;
+            EXPECT_NEAR(response, expected_response, 1e-4) << size << " trial " << trial;
+            ++compared;
+        }
+    }
+    EXPECT_EQ(compared, 160);
+    EXPECT_LE(beyond, 8);  // of 320 coordinates
 }
