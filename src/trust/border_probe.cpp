@@ -64,27 +64,26 @@ void zero_mean_float(const cv::Mat& grey, cv::Mat& out) {
 
 // cv::phaseCorrelate(a, b)'s result from r, the whitened surface of
 // b * conj(a) (scaled by 1 / (rows cols)): cv::phaseCorrelate transforms
-// a * conj(b) (r reflected through the origin), unscaled, swaps its
-// quadrants so that zero shift lands at (cols / 2, rows / 2), takes the
-// weighted centroid of the 5 x 5 samples about the maximum (clipped at the
-// surface's edges, not wrapped) and returns the centre less the centroid;
-// the response is the 5 x 5 sum over rows cols. Here the samples are read
-// where the quadrant swap would have put them. Even sizes only (the swap
-// of odd ones is not this one).
+// a * conj(b) (r reflected through the origin), unscaled, shifts it
+// circularly by (cols / 2, rows / 2) (rounded down; OpenCV 4.6's fftShift),
+// takes the weighted centroid of the 5 x 5 samples about the maximum
+// (clipped at the surface's edges, not wrapped) and returns (cols / 2,
+// rows / 2) less the centroid; the response is the 5 x 5 sum over rows
+// cols. Here the samples are read where the shift would have put them.
 cv::Point2d whitened_peak_shift(const cv::Mat& r, double& response) {
-    CV_Assert(r.type() == CV_32FC1 && r.rows % 2 == 0 && r.cols % 2 == 0);
+    CV_Assert(r.type() == CV_32FC1);
     const int M = r.rows, N = r.cols;
+    // The shifted surface's sample (x, y): r at minus the sample shifted there.
+    auto shifted = [&](int x, int y) {
+        return r.at<float>((M - (y + M - M / 2) % M) % M, (N - (x + N - N / 2) % N) % N);
+    };
     cv::Point at;
     cv::minMaxLoc(r, nullptr, nullptr, nullptr, &at);
-    // The sample of the swapped surface at (x, y).
-    auto swapped = [&](int x, int y) {
-        return r.at<float>((M + M / 2 - y) % M, (N + N / 2 - x) % N);
-    };
-    const int px = (N + N / 2 - at.x) % N, py = (M + M / 2 - at.y) % M;
+    const int px = ((N - at.x) % N + N / 2) % N, py = ((M - at.y) % M + M / 2) % M;
     double cx = 0, cy = 0, sum = 0;
     for (int y = std::max(0, py - 2); y <= std::min(M - 1, py + 2); ++y)
         for (int x = std::max(0, px - 2); x <= std::min(N - 1, px + 2); ++x) {
-            const double v = swapped(x, y);
+            const double v = shifted(x, y);
             cx += x * v;
             cy += y * v;
             sum += v;
@@ -374,23 +373,17 @@ BorderVerdict BorderProbe::check(const cv::Mat& prev_grey, const cv::Mat& curr_g
         border_probe_detail::zero_mean_float(curr_grey(r), b);
         double response = 0.0;
         // warped(p) ~ curr(p + s): the border moved by s more than the
-        // estimate says. (phaseCorrelate windows p.a and p.b in place; the
-        // next use of this size writes the patch again, and the zeros
-        // around it stay zeros.)
+        // estimate says.
         // The low-passed correlation where the whitened spectrum is mostly
         // noise (a faint patch) or blur (a large motion); elsewhere
-        // cv::phaseCorrelate, whose whitened spectrum weighs a real scene's
+        // cv::phaseCorrelate's measure, whose whitened spectrum weighs a real scene's
         // fine texture as much as its smooth shading: with the low-pass on
         // every patch the ring's residuals on the shared real clips moved by
         // tenths of a pixel on frames with neither, and 19 of their 50
         // clip-method outputs got shakier, two of them shakier than the
         // input (docs/results.md, "Issue 12 at 931aa43").
         const bool low_pass = blurred || stddev[i] < options_.faint_stddev_grey;
-        // (cv::phaseCorrelate's own transforms only for an odd DFT size,
-        // whose quadrant swap whitened_peak_shift() does not have.)
-        const bool even = p.a.rows % 2 == 0 && p.a.cols % 2 == 0;
-        const cv::Point2d s = low_pass || even ? correlate(p, low_pass, sigma, response)
-                                               : cv::phaseCorrelate(p.a, p.b, p.window, &response);
+        const cv::Point2d s = correlate(p, low_pass, sigma, response);
         if (!(response >= options_.min_response) || !std::isfinite(s.x) || !std::isfinite(s.y))
             continue;
         if (std::fabs(s.x) > 0.4 * r.width || std::fabs(s.y) > 0.4 * r.height) continue;

@@ -30,7 +30,7 @@ namespace border_probe_detail {
 void zero_mean_float(const cv::Mat& grey, cv::Mat& out);
 /// What cv::phaseCorrelate(a, b, window, &response) returns, from the
 /// whitened correlation surface of b * conj(a) (windowed patches, CV_32F,
-/// even rows and cols, scaled by 1 / (rows cols)).
+/// scaled by 1 / (rows cols)).
 cv::Point2d whitened_peak_shift(const cv::Mat& raw_surface, double& response);
 }  // namespace border_probe_detail
 
@@ -77,7 +77,7 @@ private:
     /// Shift of p.b relative to p.a (b(x) ~ a(x - s)) by the low-passed
     /// correlation, and the response of the whitened surface's peak, 0..1;
     /// without the low-pass, cv::phaseCorrelate's shift and response (from
-    /// the same transforms; even DFT sizes only).
+    /// the same transforms).
     cv::Point2d correlate(PatchScratch& p, bool low_pass, double sigma, double& response);
 
     BorderProbeOptions options_;

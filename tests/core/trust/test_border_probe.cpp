@@ -189,14 +189,14 @@ TEST(BorderProbe, ZeroMeanFloatIsConvertMeanSubtract) {
 // response from the ring's own transforms: whitened_peak_shift() on the
 // whitened surface of b * conj(a) gives what cv::phaseCorrelate(a, b)
 // gives, on windowed random patches shifted by whole and fractional
-// pixels, at the ring's DFT sizes (320x240 analysis frames: 160x24, 24x96)
-// and other even ones, including peaks by the surface's edges (large
+// pixels, at the ring's DFT sizes (320x240 analysis frames: 160x24, 24x96;
+// 480x270: 240x27, 27x108, odd sides) and others, including peaks by the surface's edges (large
 // shifts), where cv::phaseCorrelate's centroid is clipped.
 TEST(BorderProbe, WhitenedPeakShiftIsPhaseCorrelate) {
     cv::RNG rng(21);
     int compared = 0, beyond = 0;
-    for (const cv::Size size :
-         {cv::Size(160, 24), cv::Size(24, 96), cv::Size(40, 30), cv::Size(64, 64)}) {
+    for (const cv::Size size : {cv::Size(160, 24), cv::Size(24, 96), cv::Size(240, 27),
+                                cv::Size(27, 108), cv::Size(45, 25), cv::Size(64, 64)}) {
         cv::Mat window;
         cv::createHanningWindow(window, size, CV_32F);
         for (int trial = 0; trial < 40; ++trial) {
@@ -247,6 +247,6 @@ TEST(BorderProbe, WhitenedPeakShiftIsPhaseCorrelate) {
             ++compared;
         }
     }
-    EXPECT_EQ(compared, 160);
-    EXPECT_LE(beyond, 8);  // of 320 coordinates
+    EXPECT_EQ(compared, 240);
+    EXPECT_LE(beyond, 12);  // of 480 coordinates
 }
