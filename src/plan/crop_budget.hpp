@@ -40,8 +40,9 @@ struct CropBudget {
     bool holds(const RigidTransform& correction) const;
 };
 
-/// The correction clamped into the budget: its angle first (to
-/// max_angle_rad()), then each translation to the room the angle leaves.
+/// The correction clamped into the budget: the one inside it nearest to
+/// `correction` as the frame's corners see it, the angle's share of the
+/// difference weighted 4x (crop_budget.cpp); unchanged when inside.
 RigidTransform clamp_correction(const RigidTransform& correction, const CropBudget& budget);
 
 /// The smoothed path of a frame moved, if needed, so that the correction it
