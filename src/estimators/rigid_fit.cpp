@@ -46,9 +46,14 @@ RigidTransform fit_rigid_least_squares(const Correspondences& c, const cv::Point
 RigidMapping::RigidMapping(const RigidTransform& t, const cv::Point2d& centre)
     : t_(t), centre_(centre), cs_(std::cos(t.angle_rad)), sn_(std::sin(t.angle_rad)) {}
 
+// The length by sqrt, not std::hypot: hypot's care against overflow and
+// underflow is for magnitudes near 1e+-308, not for residuals of pixels,
+// and glibc's took a third of the robust fits' instructions
+// (docs/performance.md, issue 14). Each is within about an ulp of the
+// exact length.
 double RigidMapping::residual(const Correspondences& c, int i) const {
     const cv::Point2d d = c.points[i] + c.flows[i] - (*this)(c.points[i]);
-    return std::hypot(d.x, d.y);
+    return std::sqrt(d.x * d.x + d.y * d.y);
 }
 
 double rigid_residual(const Correspondences& c, int i, const RigidTransform& t,
