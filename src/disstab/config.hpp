@@ -343,13 +343,13 @@ struct KalmanOptions {
 struct PlannerOptions {
     double follow_weight = 1.0;  ///< pull towards the raw path (> 0)
     double velocity_weight = 0.0;
-    double acceleration_weight = 1e4;  ///< at 15 frames of look-ahead (constrained_planner.cpp)
+    double acceleration_weight = 2e4;  ///< at 15 frames of look-ahead (constrained_planner.cpp)
     double jerk_weight = 0.0;
     /// Above this frame-to-frame acceleration of the planned path (px per
     /// frame^2; the angle's in px at the budget's lever) the acceleration
     /// term grows linearly, not quadratically (a Huber penalty): the path
     /// may turn into a pan at a point instead of rounding it. 0: pure L2.
-    double acceleration_huber_px = 0.014;
+    double acceleration_huber_px = 0.0083;
     int huber_iterations = 8;  ///< reweighted solves for the Huber penalty
     /// The window plan's bounds are the crop budget times this (>= 1); its
     /// path is then clamped into the budget itself (window_plan.cpp).
@@ -357,8 +357,11 @@ struct PlannerOptions {
     /// Share of the budget's margin the rotation may use; the translation
     /// gets what the planned rotation leaves.
     double angle_share = 0.9;
-    int past_frames =
-        30;  ///< committed frames re-planned with the new ones (their raw path informs the plan)
+    /// Committed frames re-planned with the new ones (their raw path
+    /// informs the plan, constrained_planner.cpp). 60, not 30: the frame to
+    /// commit then sits farther from the plan's free start than the
+    /// acceleration term's cut-off (whip-pan 1.43 -> 0.98 px at 15 frames).
+    int past_frames = 60;
     /// lookahead 0 (src/plan/causal_gimbal.hpp): the one-sided Gaussian's
     /// sigma, frames, and the share of its lag the straight-line fit buys back.
     double causal_sigma_frames = 30.0;

@@ -18,13 +18,13 @@ namespace {
 // grows only as the factor^0.25: a longer look-ahead smooths shake more
 // without rounding a pan start much more. (Power 1, the same turn cost at
 // every look-ahead, followed pans best but left 0.53 px on handheld-walk at
-// 30 frames against 0.40; power 0.5 the reverse, docs/smoothing.md.) The
-// weights at 15 frames are the heaviest that keep the pan start sharp
-// (pan 0.49 px on the true path; whip-pan 2.22 against the input's 2.88):
-// real handheld footage wants heavy smoothing (10000 instead of 5000: lower
-// residual jitter on nine of the ten shared clips, docs/smoothing.md). Below
-// 15 frames the weights of 15 are kept: scaled down, the short plans were
-// shakier than the causal gimbal.
+// 30 frames against 0.40; power 0.5 the reverse, docs/smoothing.md.) Real
+// handheld footage wants heavy smoothing, a pan start a sharp turn: the
+// weights at 15 frames (2e4, 0.0083) keep the pan start as sharp as 1e4 and
+// 0.014 did once the plan re-plans 60 past frames (pan 0.62 px on the true
+// paths against 0.61, seed mean), and leave less shake on the ten shared
+// real clips (docs/smoothing.md). Below 15 frames the weights of 15 are
+// kept: scaled down, the short plans were shakier than the causal gimbal.
 PlannerOptions for_lookahead(PlannerOptions o, int lookahead) {
     const double l = std::clamp(double(lookahead), 15.0, 30.0) / 15.0;
     const double scale = l * l * l;

@@ -565,6 +565,75 @@ TEST(WindowPlan, CarriesItsCorrectionAcrossAJump) {
     }
 }
 
+// The plan re-plans past_frames committed frames with the new ones. At 30
+// (the window 46 frames at 15 of look-ahead, shorter than the acceleration
+// term's cut-off of 60-90 frames) the frame to commit sat close to the
+// plan's free start, and the plan's start wandered from one frame's plan to
+// the next; with 60 the true jitter falls over eight seeds of the handheld
+// shake and of a whip pan, at every look-ahead, and on no seed is it more
+// than a hair higher (bench/smoother-tradeoff, mean of seeds 1-8 at 15
+// frames: whip-pan 1.43 -> 0.98 px, handheld-walk 0.60 -> 0.55).
+TEST(WindowPlan, ReplansSixtyPastFrames) {
+    ASSERT_EQ(PlannerOptions{}.past_frames, 60);
+    const int n = 240;
+    for (const int lookahead : {15, 30, -1}) {
+        for (const bool whip : {false, true}) {
+            double longer = 0, shorter = 0;
+            for (unsigned seed = 1; seed <= 8; ++seed) {
+                synth::ShakeProfile p = whip ? fast_move_profiles().whip : handheld();
+                p.seed = seed;
+                const auto poses = synth::camera_path(p, n);
+                const auto intended = synth::intended_path(p, n);
+                const auto raw = raw_path(poses);
+                const double with =
+                    true_jitter(plan_path(raw, lookahead, [](PlannerOptions&) {}), poses, intended);
+                const double without = true_jitter(
+                    plan_path(raw, lookahead, [](PlannerOptions& o) { o.past_frames = 30; }), poses,
+                    intended);
+                EXPECT_LT(with, without + 0.05)
+                    << lookahead << " whip " << whip << " seed " << seed;
+                longer += with / 8;
+                shorter += without / 8;
+            }
+            EXPECT_LT(longer, 0.97 * shorter)
+                << lookahead << " whip " << whip << ": " << longer << " vs " << shorter;
+        }
+    }
+}
+
+// Real handheld shake has much of its energy at periods of 10-30 frames
+// (docs/smoothing.md, "On real footage"): here a jitter low-passed over 8
+// frames. The acceleration weight at 15 frames of look-ahead, 2e4 with the
+// Huber threshold 0.0083 px/frame^2 (turning into a pan costs 1.2x what it
+// did at 1e4 and 0.014), leaves less of it than those weights did, over
+// eight seeds, at 15 and 30 frames of look-ahead and two-pass.
+TEST(ConstrainedPlanner, HeavierWeightsRemoveSlowShake) {
+    const int n = 240;
+    for (const int lookahead : {15, 30, -1}) {
+        double heavier = 0, lighter = 0;
+        for (unsigned seed = 1; seed <= 8; ++seed) {
+            synth::ShakeProfile p;
+            p.jitter_px = 6.0;
+            p.jitter_deg = 0.3;
+            p.correlation_frames = 8.0;
+            p.seed = seed;
+            const auto poses = synth::camera_path(p, n);
+            const auto intended = synth::intended_path(p, n);
+            const auto raw = raw_path(poses);
+            heavier +=
+                true_jitter(plan_path(raw, lookahead, [](PlannerOptions&) {}), poses, intended) / 8;
+            lighter += true_jitter(plan_path(raw, lookahead,
+                                             [](PlannerOptions& o) {
+                                                 o.acceleration_weight = 1e4;
+                                                 o.acceleration_huber_px = 0.014;
+                                             }),
+                                   poses, intended) /
+                       8;
+        }
+        EXPECT_LT(heavier, 0.95 * lighter) << lookahead << ": " << heavier << " vs " << lighter;
+    }
+}
+
 // Below 10 frames of look-ahead smoother=planner is the gimbal with its
 // averages seeing the look-ahead: it holds exactly L frames back, gives
 // every frame out at the end of the stream, keeps every correction inside
