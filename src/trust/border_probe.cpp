@@ -175,7 +175,7 @@ cv::Point2d BorderProbe::correlate(PatchScratch& p, bool low_pass, double sigma,
     f.forward();
     // (Without the low-pass, C is not needed: its weights are zero.)
     const Lowpass* lp = low_pass ? &lowpass(dft_size, sigma) : nullptr;
-    no_weights_.assign(M, 0.0f);
+    if (!lp && no_weights_.size() < std::size_t(M)) no_weights_.assign(std::size_t(M), 0.0f);
     // The spectrum Z of a + i b, transposed: bin (ky, kx) at [kx M + ky].
     // With Z' = conj(Z(-k)): A = (Z + Z') / 2, B = (Z - Z') / 2i, and the
     // cross-power spectrum b * conj(a) peaks at the shift of b relative to
